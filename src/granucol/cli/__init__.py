@@ -1,0 +1,70 @@
+"""Command line: thin wrappers that parse, call the analyses, print and write.
+
+Bad input exits with code 2 and one line on stderr naming the field and the
+problem; no traceback, no partial output file. Set ``GRANUCOL_DEBUG=1`` to
+see tracebacks of internal errors.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import click
+import typer
+
+from granucol.errors import ConvergenceError, InputError
+
+app = typer.Typer(
+    name="granucol",
+    help="Granular columns in tubes: Janssen, Fourier-Bessel, FEM and the mobilization force.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+# command modules register themselves on ``app``
+from granucol.cli import cases as _cases  # noqa: E402,F401
+from granucol.cli import janssen as _janssen  # noqa: E402,F401
+
+
+def _fail(message: str, code: int) -> int:
+    sys.stderr.write("error: " + " ".join(message.split()) + "\n")
+    return code
+
+
+def _named(exc: BaseException, *names: str) -> bool:
+    """Match click's exceptions by name: typer >= 0.2x vendors its own copy of click."""
+    return any(cls.__name__ in names for cls in type(exc).__mro__)
+
+
+def run(argv: list[str] | None = None) -> int:
+    """Run the CLI on ``argv`` and return the exit code (never raises for bad input)."""
+    command = typer.main.get_command(app)
+    try:
+        result = command.main(args=argv, prog_name="granucol", standalone_mode=False)
+    except InputError as exc:
+        return _fail(str(exc), 2)
+    except ConvergenceError as exc:
+        return _fail(str(exc), 3)
+    except BrokenPipeError:
+        return 0
+    except Exception as exc:
+        if _named(exc, "NoArgsIsHelpError"):
+            sys.stdout.write(exc.ctx.get_help() + "\n")  # type: ignore[attr-defined]
+            return 0
+        if _named(exc, "ClickException"):
+            return _fail(exc.format_message(), 2)  # type: ignore[attr-defined]
+        if _named(exc, "Exit"):
+            return int(getattr(exc, "exit_code", 0) or 0)
+        if _named(exc, "Abort"):
+            return _fail("aborted", 130)
+        if os.environ.get("GRANUCOL_DEBUG"):
+            raise
+        return _fail(f"internal error ({type(exc).__name__}): {exc}", 1)
+    return result if isinstance(result, int) else 0
+
+
+def main() -> None:
+    sys.exit(run(sys.argv[1:]))

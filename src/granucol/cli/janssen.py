@@ -1,0 +1,1 @@
+"""Janssen commands (being written)."""
