@@ -64,7 +64,9 @@ def _parse(text: str) -> pint.Quantity:
     try:
         quantity = ureg.Quantity(stripped)
     except Exception as exc:  # pint raises many different exception types
-        raise InputError(f"cannot read {text!r} as a number with a unit ({type(exc).__name__})") from None
+        raise InputError(
+            f"cannot read {text!r} as a number with a unit ({type(exc).__name__})"
+        ) from None
     if not isinstance(quantity, pint.Quantity):  # a bare number
         quantity = ureg.Quantity(float(quantity))
     return quantity

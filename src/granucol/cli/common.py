@@ -94,7 +94,7 @@ class Outputs:
 def console():
     from rich.console import Console
 
-    return Console(stderr=False, highlight=False)
+    return Console(stderr=False, highlight=False, soft_wrap=True)
 
 
 def progress(disable: bool):

@@ -1,0 +1,46 @@
+"""Janssen figures: Fig 2.9 (stresses along the depth), Figs 6.20/6.21 (Janssen lines)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _figure(figsize=(6.0, 4.2)):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=figsize, constrained_layout=True)
+    return fig, ax
+
+
+def stress_profile(dataset):
+    """Fig 2.9: sigma_z, sigma_r and tau_w against depth (depth downwards)."""
+    fig, ax = _figure()
+    z = dataset["z"].values
+    for name, label in (("sigma_z", r"$\sigma_z$"), ("sigma_r", r"$\sigma_r$"),
+                        ("tau_w", r"$\tau_w$")):
+        ax.plot(dataset[name].values, z, label=label)
+    ax.invert_yaxis()
+    ax.set_xlabel("stress [MPa] (compression positive)")
+    ax.set_ylabel("depth z [mm]")
+    ax.set_title(f"Janssen stresses, K = {dataset.attrs['K']:.4g}, mu = {dataset.attrs['mu']:.3g}")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def mobilization_lines(x, sigma_load, xlabel: str, title: str, measured=None):
+    """Figs 6.20 / 6.21: mobilization stress against support stress or column length."""
+    fig, ax = _figure()
+    ax.plot(np.asarray(x), np.asarray(sigma_load), "-o", label="Janssen (eq 6.7)")
+    if measured is not None:
+        mx, my = measured
+        ax.plot(mx, my, "s", label="measured")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$\sigma_z^{load}$ [MPa]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
