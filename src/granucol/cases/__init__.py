@@ -26,6 +26,7 @@ from pydantic import (
     Field,
     ValidationError,
     field_validator,
+    model_validator,
 )
 
 from granucol.errors import InputError
@@ -260,6 +261,78 @@ class FourierBessel(_Section):
         return value
 
 
+class Distribution(_Section):
+    """A parameter distribution for Monte Carlo and Sobol studies.
+
+    ``normal`` and ``lognormal`` take ``mean`` and ``std`` of the variable
+    itself (lognormal: of the variable, not of its logarithm); ``uniform``
+    takes ``low`` and ``high``. Values may carry the unit of the key they vary.
+    """
+
+    distribution: Literal["normal", "lognormal", "uniform"]
+    mean: float | str | None = None
+    std: float | str | None = None
+    low: float | str | None = None
+    high: float | str | None = None
+
+    @model_validator(mode="after")
+    def _parameters(self) -> Distribution:
+        need = ("low", "high") if self.distribution == "uniform" else ("mean", "std")
+        for name in need:
+            if getattr(self, name) is None:
+                raise ValueError(f"{name}: required for a {self.distribution} distribution")
+        return self
+
+
+class Correlation(_Section):
+    """Correlation coefficient between two varied keys (Gaussian copula)."""
+
+    between: tuple[str, str]
+    rho: Number
+
+    @field_validator("rho")
+    @classmethod
+    def _rho(cls, value: float) -> float:
+        if not -1.0 < value < 1.0:
+            raise ValueError(f"must lie in (-1, 1), got {value:g}")
+        return value
+
+
+class Uncertainty(_Section):
+    """Parameter distributions for ``granucol study montecarlo|sobol``."""
+
+    samples: Integer = 200
+    seed: Integer = 0
+    parameters: dict[str, Distribution] = {}
+    correlation: list[Correlation] = []
+
+
+class FEMesh(_Section):
+    """FE mesh (granucol fem): elements in r and z (None: the problem's thesis default),
+    element type, integration, grading (largest/smallest element, finest at wall / loaded end)."""
+
+    nr: Integer | None = None
+    nz: Integer | None = None
+    element: Literal["q4", "q8", "q9"] = "q4"
+    integration: Literal["full", "reduced"] = "full"
+    grade_r: Number = 1.0
+    grade_z: Number = 1.0
+
+    @field_validator("nr", "nz")
+    @classmethod
+    def _count(cls, value: int | None) -> int | None:
+        if value is not None and value < 1:
+            raise ValueError(f"must be >= 1, got {value}")
+        return value
+
+    @field_validator("grade_r", "grade_z")
+    @classmethod
+    def _grade(cls, value: float) -> float:
+        if not 1.0 <= value <= 1e3:
+            raise ValueError(f"must lie in [1, 1000] (largest / smallest element), got {value:g}")
+        return value
+
+
 class Case(_Section):
     """A validated, immutable analysis case in internal units (N, mm, MPa)."""
 
@@ -271,6 +344,8 @@ class Case(_Section):
     loading: Loading = Loading()
     janssen: Janssen = Janssen()
     fourier_bessel: FourierBessel = FourierBessel()
+    uncertainty: Uncertainty = Uncertainty()
+    mesh: FEMesh = FEMesh()
 
     # ---------------------------------------------------------------- overrides
     def with_overrides(self, overrides: Mapping[str, Any] | Iterable[tuple[str, Any]]) -> Case:
@@ -316,6 +391,23 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
             node[part] = value
 
 
+def dimension_of(key: str) -> str | None:
+    """The unit dimension of a dotted case key ("length", "stress", ...), None if unitless."""
+    model: type[BaseModel] = Case
+    parts = key.split(".")
+    for i, part in enumerate(parts):
+        if part not in model.model_fields:
+            raise InputError("unknown key", field=key)
+        annotation = model.model_fields[part].annotation
+        if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+            if i == len(parts) - 1:
+                raise InputError("is a section; name one of its keys", field=key)
+            model = annotation
+        elif i != len(parts) - 1:
+            raise InputError("unknown key", field=key)
+    return _unit_of(model, parts[-1])
+
+
 def _unit_of(model: type[BaseModel], name: str) -> str | None:
     extra = model.model_fields[name].json_schema_extra
     if isinstance(extra, dict) and "unit" in extra:
@@ -329,6 +421,13 @@ def _display(model: BaseModel) -> dict[str, Any]:
         value = getattr(model, name)
         if isinstance(value, BaseModel):
             out[name] = _display(value)
+            continue
+        if isinstance(value, dict):
+            out[name] = {k: v.model_dump(exclude_none=True) if isinstance(v, BaseModel) else v
+                         for k, v in value.items()}
+            continue
+        if isinstance(value, list | tuple):
+            out[name] = [v.model_dump() if isinstance(v, BaseModel) else v for v in value]
             continue
         unit = _unit_of(type(model), name)
         out[name] = format_quantity(value, unit) if unit and isinstance(value, float) else value

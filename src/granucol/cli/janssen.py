@@ -8,7 +8,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from granucol import janssen
+from granucol import janssen, mobilization
 from granucol.cli import app
 from granucol.cli.common import (
     CaseOption,
@@ -110,44 +110,6 @@ def _range(text: str | None, name: str, dimension: str) -> tuple[float, float] |
     return (float(values[0]), float(values[1]))  # type: ignore[arg-type]
 
 
-def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict:
-    """The Janssen part of ``granucol mobilize`` as a JSON-ready dict."""
-    column = janssen.column_from_case(c)
-    length = c.column.length
-    sigma_load = column.mobilization_stress(c.loading.support, length, c.loading.direction)
-    result = {
-        "method": "janssen",
-        "sigma_load": sigma_load,
-        "force": sigma_load * column.area,
-        "support": c.loading.support,
-        "length": length,
-        "direction": c.loading.direction,
-        "K": column.K,
-        "mu": c.wall.mu,
-        "radius": c.column.radius,
-        "unit_weight": c.material.unit_weight,
-        "units": {"stress": "MPa", "force": "N", "length": "mm"},
-    }
-    if mu_range or k_range or phi_range:
-        if phi_range and not isinstance(c.janssen.K, str):
-            raise InputError("a phi range needs a phi-based K rule in janssen.K",
-                             field="--phi-range")
-        bounds = janssen.mobilization_bounds(
-            c.loading.support, c.material.unit_weight, c.column.radius, length,
-            mu_range=mu_range or (c.wall.mu, c.wall.mu),
-            K_range=None if phi_range else (k_range or (column.K, column.K)),
-            phi_range_rad=tuple(math.radians(p) for p in phi_range) if phi_range else None,
-            K_rule=c.janssen.K if isinstance(c.janssen.K, str) else None,
-            nu=c.material.nu, direction=c.loading.direction,
-        )
-        result["bounds"] = {
-            "sigma_load_min": bounds.min, "sigma_load_max": bounds.max,
-            "force_min": bounds.min * column.area, "force_max": bounds.max * column.area,
-            "at_min": bounds.at_min, "at_max": bounds.at_max,
-        }
-    return result
-
-
 def janssen_studies(c, supports=None, lengths=None):
     """Janssen lines of Figs 6.20 (vs support) and 6.21 (vs length)."""
     column = janssen.column_from_case(c)
@@ -197,7 +159,7 @@ def mobilize_command(
     if method not in ("janssen",):
         raise InputError(f"must be 'janssen' (fem/both not available yet), got {method!r}",
                          field="--method")
-    result = janssen_mobilization(
+    result = mobilization.janssen_mobilization(
         c,
         mu_range=_range(mu_range, "--mu-range", "dimensionless"),
         k_range=_range(k_range, "--k-range", "dimensionless"),
