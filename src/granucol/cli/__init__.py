@@ -27,6 +27,7 @@ app = typer.Typer(
 from granucol.cli import cases as _cases  # noqa: E402,F401
 from granucol.cli import janssen as _janssen  # noqa: E402,F401
 from granucol.cli import study as _study  # noqa: E402,F401
+from granucol.cli import report as _report  # noqa: E402,F401
 
 
 def _fail(message: str, code: int) -> int:
