@@ -33,6 +33,8 @@ from granucol.errors import InputError
 from granucol.units import format_quantity, to_internal
 
 DEFAULT_CASE = "alumina-pmma"
+#: largest magnitude of any quantity in internal units (keeps products like pi R^2 finite)
+MAX_MAGNITUDE = 1e12
 
 # ---------------------------------------------------------------- value types
 
@@ -40,9 +42,12 @@ DEFAULT_CASE = "alumina-pmma"
 def _quantity(dimension: str):
     def convert(value: Any) -> Any:
         try:
-            return to_internal(value, dimension)
+            number = to_internal(value, dimension)
         except InputError as exc:
             raise ValueError(exc.message) from None
+        if abs(number) > MAX_MAGNITUDE:
+            raise ValueError(f"out of range: |value| must be <= {MAX_MAGNITUDE:g}, got {number:g}")
+        return number
 
     return BeforeValidator(convert)
 

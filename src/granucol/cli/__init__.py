@@ -25,6 +25,8 @@ app = typer.Typer(
 
 # command modules register themselves on ``app``
 from granucol.cli import cases as _cases  # noqa: E402,F401
+from granucol.cli import constitutive as _constitutive  # noqa: E402,F401
+from granucol.cli import fit as _fit  # noqa: E402,F401
 from granucol.cli import fourier_bessel as _fourier_bessel  # noqa: E402,F401
 from granucol.cli import janssen as _janssen  # noqa: E402,F401
 from granucol.cli import report as _report  # noqa: E402,F401

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -202,6 +203,61 @@ def _write_mobilization_outputs(outputs: Outputs, c, result: dict) -> None:
     ds = janssen.profile(c)
     outputs.write("fig2_9_janssen_stresses.png",
                   lambda p: save_figure(p, jplots.stress_profile(ds)))
+
+
+@mobilize_app.command("fit")
+def mobilize_fit_command(
+    measurements: Annotated[Path, typer.Argument(help="CSV of measured mobilization tests.")],
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    fit_support: Annotated[
+        bool | None,
+        typer.Option("--fit-support/--known-support",
+                     help="Fit one common support stress (default: only when the file has none)."),
+    ] = None,
+) -> None:
+    """Fit the effective mu K (and support) to measured mobilization stresses."""
+    c = resolve_case(case, set_)
+    outputs = Outputs(out)
+    data = mobilization.read_measurements(measurements, c.column.radius)
+    fit = mobilization.fit_measurements(c, data, fit_support)
+    payload = {"file": str(measurements), "direction": c.loading.direction, **fit.to_dict(),
+               "case_mu_K": c.wall.mu * janssen.column_from_case(c).K}
+    if outputs.enabled:
+        from granucol.plots import mobilization as mplots
+
+        lengths = np.linspace(0.0, 1.1 * float(data.length.max()), 100)
+        column = janssen.column_from_case(c)
+        support = fit.support.value if fit.support is not None else float(
+            np.median(data.support))
+        case_curve = [column.mobilization_stress(support, x, c.loading.direction)
+                      for x in lengths]
+        fitted = janssen.JanssenColumn(c.column.radius, fit.mu_K.value, 1.0,
+                                       c.material.unit_weight)
+        fit_curve = [fitted.mobilization_stress(support, x, c.loading.direction)
+                     for x in lengths]
+        figure = mplots.measurements_vs_length(data, fit, case_curve, fit_curve, lengths,
+                                               support)
+        outputs.write("mobilization_fit.json", lambda p: write_json(p, payload))
+        outputs.write("mobilization_fit.png", lambda p: save_figure(p, figure))
+
+    def render() -> None:
+        con = console()
+        e = fit.mu_K
+        con.print(f"{fit.n} tests from {measurements}: effective mu K = {e.value:.4f} "
+                  f"(95 % CI {e.ci95[0]:.4f} .. {e.ci95[1]:.4f}); case mu K = "
+                  f"{payload['case_mu_K']:.4f}")
+        if fit.support is not None:
+            s = fit.support
+            con.print(f"  support stress {s.value:.4g} MPa (95 % CI {s.ci95[0]:.4g} .. "
+                      f"{s.ci95[1]:.4g})")
+        con.print(f"  measured / case prediction = {fit.ratio_to_case:.3g}; log-residual std "
+                  f"{fit.log_residual_std:.3g}")
+        _print_written(outputs)
+
+    emit(payload, as_json, render)
 
 
 @app.command("design-spring")

@@ -1,0 +1,58 @@
+"""Constitutive models behind one vectorized, UMAT-like interface (see :mod:`.base`).
+
+Tension-positive Voigt stresses and strains (engineering shears), axisymmetric
+``(rr, zz, tt, rz)`` or 3D ``(xx, yy, zz, yz, xz, xy)``.
+
+- :class:`LinearElastic` (E, nu; ``from_bulk_shear``, ``from_constrained``)
+- :class:`DruckerPrager` (thesis 5.2, eqs 5.15-5.23), perfectly plastic, associated
+- :class:`DruckerPragerCap` (thesis 5.3, eqs 5.24-5.31, errata of THESIS-DIGEST.md): fully
+  implicit closest-point return with the consistent tangent
+- :class:`ThesisCap` (``cap-thesis``): the Appendix B algorithm (explicit sub-steps, regula
+  falsi, continuum tangent)
+- :func:`from_case` builds the model named by ``case.material.model``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from granucol.constitutive.base import REGIME_NAMES, Material
+from granucol.constitutive.elastic import LinearElastic
+from granucol.constitutive.plasticity import (
+    DruckerPrager,
+    DruckerPragerCap,
+    drucker_prager_constants,
+)
+from granucol.constitutive.thesis_cap import ThesisCap
+
+__all__ = [
+    "REGIME_NAMES",
+    "Material",
+    "LinearElastic",
+    "DruckerPrager",
+    "DruckerPragerCap",
+    "ThesisCap",
+    "drucker_prager_constants",
+    "from_case",
+]
+
+
+def from_case(case: Any, model: str | None = None) -> Material:
+    """The material of ``case.material`` (``model`` overrides ``case.material.model``)."""
+    mat = case.material
+    name = model or mat.model
+    if name == "elastic":
+        return LinearElastic(mat.E, mat.nu)
+    alpha, k = drucker_prager_constants(mat.phi_rad, mat.cohesion, mat.dp_matching)
+    if name == "drucker-prager":
+        return DruckerPrager(mat.E, mat.nu, alpha, k)
+    cap = {"R": mat.cap.R, "W": mat.cap.W, "D": mat.cap.D, "X0": mat.cap.X0}
+    if name == "cap":
+        return DruckerPragerCap(mat.E, mat.nu, alpha, k, **cap)
+    if name == "cap-thesis":
+        return ThesisCap(mat.E, mat.nu, alpha, k, **cap)
+    from granucol.errors import InputError
+
+    raise InputError(
+        "must be one of elastic, drucker-prager, cap, cap-thesis", field="material.model"
+    )

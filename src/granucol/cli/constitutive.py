@@ -1,0 +1,264 @@
+"""``granucol point hydrostatic|triaxial|oedometer|path``: the material-point driver.
+
+Tensors are tension-positive (rr, zz, tt, rz; engineering shear strain), stresses in MPa.
+One JSON entry per increment, the initial state first.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from granucol.cli import app
+from granucol.cli.common import (
+    CaseOption,
+    JsonOption,
+    OutOption,
+    Outputs,
+    SetOption,
+    console,
+    emit,
+    quantity_option,
+    resolve_case,
+)
+from granucol.errors import InputError
+from granucol.io import save_figure, write_csv, write_json
+
+point_app = typer.Typer(
+    help="Material-point tests (thesis 5.4): stress paths of one integration point.",
+    no_args_is_help=True,
+)
+app.add_typer(point_app, name="point")
+
+ModelOption = Annotated[
+    str | None,
+    typer.Option(
+        "--model",
+        help="elastic | drucker-prager | cap | cap-thesis (same as --set material.model=...).",
+    ),
+]
+IncrementsOption = Annotated[
+    int, typer.Option("--increments", help="Increments per leg of the path.")
+]
+PressureOption = Annotated[
+    str | None,
+    typer.Option(
+        "--pressure",
+        help="hydrostatic: peak pressure (0.1 MPa); triaxial: cell pressure (0.05 MPa); "
+        "oedometer: peak axial stress (0.1 MPa). Units allowed.",
+    ),
+]
+
+MODELS = ("elastic", "drucker-prager", "cap", "cap-thesis")
+
+
+def _setup(case: str, sets: list[str] | None, model: str | None, increments: int):
+    if model is not None and model not in MODELS:
+        raise InputError(f"must be one of {', '.join(MODELS)}, got {model!r}", field="--model")
+    all_sets = list(sets or [])
+    if model is not None:
+        all_sets.append(f"material.model={model}")
+    c = resolve_case(case, all_sets)
+    if increments < 1:
+        raise InputError(f"must be >= 1, got {increments}", field="--increments")
+    if increments > 100_000:
+        raise InputError(f"must be <= 100000, got {increments}", field="--increments")
+    from granucol.constitutive import from_case
+
+    return c, from_case(c)
+
+
+def _pressure(text: str | None, default: float) -> float:
+    value = quantity_option(text, "stress", "--pressure")
+    if value is None:
+        return default
+    if not value > 0:
+        raise InputError(f"must be > 0, got {value:g} MPa", field="--pressure")
+    return float(value)
+
+
+def _finish(
+    command: str,
+    c: Any,
+    material: Any,
+    result: Any,
+    outputs: Outputs,
+    as_json: bool,
+    extra: dict[str, Any],
+) -> None:
+    payload: dict[str, Any] = {
+        "command": command,
+        "case": c.name,
+        "model": material.name,
+        **extra,
+        **result.to_dict(),
+        "components": ["rr", "zz", "tt", "rz"],
+        "units": {"stress": "MPa", "strain": "-", "X": "MPa (I1 at the cap tip)"},
+        "sign_convention": "tension-positive",
+        "newton_iterations": result.newton_iterations,
+    }
+    if outputs.enabled:
+        from granucol.plots import constitutive as cplots
+
+        title = f"{command}: {material.name} ({c.name})"
+        figs = {
+            f"point_{command}_meridional.png": cplots.meridional(result, material, title),
+            f"point_{command}_volumetric.png": cplots.volumetric(result, title),
+        }
+        if command in ("triaxial", "oedometer", "path"):
+            figs[f"point_{command}_axial.png"] = cplots.stress_strain(result, title)
+        columns = {
+            "increment": range(result.stress.shape[0]),
+            **{
+                f"sigma_{n}_MPa": result.stress[:, i]
+                for i, n in enumerate(("rr", "zz", "tt", "rz"))
+            },
+            **{f"eps_{n}": result.strain[:, i] for i, n in enumerate(("rr", "zz", "tt", "rz"))},
+            "I1_MPa": result.I1,
+            "sqrtJ2_MPa": result.sqrtJ2,
+            "eps_v": result.eps_v,
+            "eps_v_plastic": result.eps_v_plastic,
+            "regime_code": result.regime_code,
+        }
+        if result.X is not None:
+            columns["X_MPa"] = result.X
+        outputs.write(f"point_{command}.csv", lambda p: write_csv(p, columns))
+        outputs.write(f"point_{command}.json", lambda p: write_json(p, payload))
+        for name, fig in figs.items():
+            outputs.write(name, lambda p, fig=fig: save_figure(p, fig))
+
+    def render() -> None:
+        con = console()
+        con.print(f"{command} on '{c.name}' with {material!r} (tension positive, MPa)")
+        con.print(
+            f"{'inc':>5} {'sigma_rr':>11} {'sigma_zz':>11} {'eps_zz':>10} {'I1':>10} "
+            f"{'sqrtJ2':>10} {'eps_v':>10} {'eps_v_p':>10}  regime"
+        )
+        n = result.stress.shape[0]
+        step = max(1, n // 15)
+        rows = sorted(set(range(0, n, step)) | {n - 1})
+        for i in rows:
+            con.print(
+                f"{i:5d} {result.stress[i, 0]:11.5g} {result.stress[i, 1]:11.5g} "
+                f"{result.strain[i, 1]:10.4g} {result.I1[i]:10.4g} {result.sqrtJ2[i]:10.4g} "
+                f"{result.eps_v[i]:10.4g} {result.eps_v_plastic[i]:10.4g}  {result.regime[i]}"
+            )
+        if outputs.written:
+            con.print("wrote: " + ", ".join(str(p) for p in outputs.written))
+
+    emit(payload, as_json, render)
+
+
+@point_app.command("hydrostatic")
+def hydrostatic_command(
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    model: ModelOption = None,
+    increments: IncrementsOption = 50,
+    pressure: PressureOption = None,
+) -> None:
+    """Isotropic consolidation: load to p, unload to zero, reload (Figs 5.7, 5.8)."""
+    from granucol.constitutive import driver
+
+    c, material = _setup(case, set_, model, increments)
+    outputs = Outputs(out)
+    p = _pressure(pressure, 0.1)
+    result = driver.hydrostatic(material, p, increments)
+    _finish(
+        "hydrostatic",
+        c,
+        material,
+        result,
+        outputs,
+        as_json,
+        {"pressure": p, "increments": increments},
+    )
+
+
+@point_app.command("triaxial")
+def triaxial_command(
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    model: ModelOption = None,
+    increments: IncrementsOption = 50,
+    pressure: PressureOption = None,
+) -> None:
+    """Consolidate to the cell pressure, then shear axially to failure and beyond (Fig 5.10)."""
+    from granucol.constitutive import driver
+
+    c, material = _setup(case, set_, model, increments)
+    outputs = Outputs(out)
+    p = _pressure(pressure, 0.05)
+    result = driver.triaxial(material, p, increments)
+    extra: dict[str, Any] = {"pressure": p, "increments": increments}
+    alpha = getattr(material, "alpha", None)
+    if alpha is not None:
+        extra["failure_stress_axial"] = driver.triaxial_failure_stress(
+            p, alpha, getattr(material, "k", 0.0)
+        )
+        extra["failure_stress_note"] = (
+            "compression-positive axial stress where the path meets the cone (analytic)"
+        )
+    _finish("triaxial", c, material, result, outputs, as_json, extra)
+
+
+@point_app.command("oedometer")
+def oedometer_command(
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    model: ModelOption = None,
+    increments: IncrementsOption = 50,
+    pressure: PressureOption = None,
+) -> None:
+    """Uniaxial strain: axial stress to sigma and back to zero (Fig 4.9)."""
+    from granucol.constitutive import driver
+
+    c, material = _setup(case, set_, model, increments)
+    outputs = Outputs(out)
+    p = _pressure(pressure, 0.1)
+    result = driver.oedometer(material, p, increments)
+    _finish(
+        "oedometer",
+        c,
+        material,
+        result,
+        outputs,
+        as_json,
+        {"pressure": p, "increments": increments},
+    )
+
+
+@point_app.command("path")
+def path_command(
+    file: Annotated[Path, typer.Argument(help="CSV: rr,zz,tt,rz,ctrl_rr,...,[increments].")],
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    model: ModelOption = None,
+    increments: IncrementsOption = 10,
+) -> None:
+    """A path from a CSV file: per-component targets with a control flag (e or s) each."""
+    from granucol.constitutive import driver
+
+    c, material = _setup(case, set_, model, increments)
+    outputs = Outputs(out)
+    segments = driver.read_path_csv(file, increments)
+    result = driver.run_path(material, segments)
+    _finish(
+        "path",
+        c,
+        material,
+        result,
+        outputs,
+        as_json,
+        {"file": str(file), "segments": len(segments)},
+    )

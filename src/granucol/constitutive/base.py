@@ -1,0 +1,146 @@
+"""The material interface shared by every constitutive model (UMAT-like, vectorized).
+
+Contract
+--------
+A :class:`Material` has ``name`` and ``state_names`` (the columns of its state array) and
+
+``initial_state(n) -> state``
+    ``(n, n_state)`` float64 array of the state at the start of an analysis.
+``update(stress, state, dstrain) -> (stress_new, state_new, tangent)``
+    ``stress`` ``(n, ncomp)``, ``state`` ``(n, n_state)``, ``dstrain`` ``(n, ncomp)``.
+    ``ncomp`` is detected from ``shape[-1]``: 4 for axisymmetric components
+    ``(rr, zz, tt, rz)``, 6 for 3D ``(xx, yy, zz, yz, xz, xy)``. Voigt notation with
+    ENGINEERING shear strains (``gamma_rz = 2 eps_rz``); TENSION positive.
+    Returns ``stress_new`` ``(n, ncomp)``, ``state_new`` ``(n, n_state)`` and the algorithmic
+    (consistent) tangent ``d stress_new / d strain_new`` ``(n, ncomp, ncomp)``, so that
+    ``dsigma = tangent @ dstrain`` with engineering shears. Inputs are never modified.
+``elastic_tangent(ncomp=4) -> (ncomp, ncomp)``
+    The elastic stiffness in the same Voigt convention.
+
+Every model has a state column ``"regime"`` holding the regime of the last update:
+0 elastic, 1 cone, 2 cap, 3 corner, 4 apex (:data:`REGIME_NAMES`).
+
+Helpers here work on Voigt arrays: :func:`invariants` (I1, sqrt(J2), deviator) and the
+deviatoric projector; the invariant-space return algorithms of :mod:`.plasticity` use them.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+REGIME_ELASTIC = 0
+REGIME_CONE = 1
+REGIME_CAP = 2
+REGIME_CORNER = 3
+REGIME_APEX = 4
+REGIME_NAMES = ("elastic", "cone", "cap", "corner", "apex")
+
+SQRT2 = float(np.sqrt(2.0))
+
+
+class Material(ABC):
+    """A vectorized small-strain material (see the module docstring for the contract)."""
+
+    name: str = "material"
+    state_names: tuple[str, ...] = ("regime",)
+
+    @property
+    def n_state(self) -> int:
+        return len(self.state_names)
+
+    def state_index(self, name: str) -> int:
+        """Column of state variable ``name``."""
+        return self.state_names.index(name)
+
+    def initial_state(self, n: int) -> np.ndarray:
+        """``(n, n_state)`` zeros; models with a non-zero initial state override this."""
+        return np.zeros((n, self.n_state), dtype=np.float64)
+
+    @abstractmethod
+    def update(
+        self, stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(stress_new, state_new, tangent)`` for a strain increment."""
+
+    @abstractmethod
+    def elastic_tangent(self, ncomp: int = 4) -> np.ndarray:
+        """Elastic stiffness ``(ncomp, ncomp)`` (engineering shear strains)."""
+
+    def regime(self, state: np.ndarray) -> np.ndarray:
+        """Integer regime codes of a state array."""
+        return np.asarray(state)[..., self.state_index("regime")].astype(np.int64)
+
+
+# ------------------------------------------------------------------ Voigt helpers
+
+
+def n_normal(ncomp: int) -> int:
+    """Number of normal components: 3 for both axisymmetric (4) and 3D (6)."""
+    if ncomp not in (4, 6):
+        raise ValueError(f"ncomp must be 4 (axisymmetric) or 6 (3D), got {ncomp}")
+    return 3
+
+
+def unit_m(ncomp: int) -> np.ndarray:
+    """The identity tensor in Voigt form: ones on the normal components."""
+    n_normal(ncomp)
+    m = np.zeros(ncomp)
+    m[:3] = 1.0
+    return m
+
+
+def shear_weights(ncomp: int) -> np.ndarray:
+    """Weights w with ``s:s = sum(w * s**2)`` for stress-like Voigt arrays (2 on shears)."""
+    n_normal(ncomp)
+    w = np.ones(ncomp)
+    w[3:] = 2.0
+    return w
+
+
+def deviatoric_projector(ncomp: int) -> np.ndarray:
+    """``dev(eps)`` as stress-like Voigt from engineering-strain Voigt (1/2 on the shears)."""
+    m = unit_m(ncomp)
+    p = np.diag(np.where(m > 0, 1.0, 0.5)) - np.outer(m, m) / 3.0
+    return p
+
+
+def isotropic_tangent(K: float, G: float, ncomp: int) -> np.ndarray:
+    """``K m m^T + 2 G P_dev``: the isotropic elastic stiffness (engineering shears)."""
+    m = unit_m(ncomp)
+    return K * np.outer(m, m) + 2.0 * G * deviatoric_projector(ncomp)
+
+
+def invariants(stress: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(I1, sqrt(J2), s)`` of Voigt stresses ``(..., ncomp)``; tension positive."""
+    stress = np.asarray(stress, dtype=np.float64)
+    ncomp = stress.shape[-1]
+    i1 = stress[..., :3].sum(axis=-1)
+    s = stress.copy()
+    s[..., :3] -= i1[..., None] / 3.0
+    j2 = 0.5 * np.einsum("...i,i,...i->...", s, shear_weights(ncomp), s)
+    return i1, np.sqrt(np.maximum(j2, 0.0)), s
+
+
+def volumetric(strain: np.ndarray) -> np.ndarray:
+    """Volumetric strain (trace), tension positive."""
+    return np.asarray(strain)[..., :3].sum(axis=-1)
+
+
+def check_arrays(
+    stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray, n_state: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validate shapes and return float64 2-D copies (inputs are never modified)."""
+    stress = np.array(stress, dtype=np.float64, ndmin=2)
+    dstrain = np.array(dstrain, dtype=np.float64, ndmin=2)
+    state = np.array(state, dtype=np.float64, ndmin=2)
+    ncomp = stress.shape[-1]
+    n_normal(ncomp)
+    if stress.ndim != 2 or dstrain.shape != stress.shape:
+        raise ValueError(
+            f"stress and dstrain must both be (n, ncomp); got {stress.shape}, {dstrain.shape}"
+        )
+    if state.shape != (stress.shape[0], n_state):
+        raise ValueError(f"state must be ({stress.shape[0]}, {n_state}); got {state.shape}")
+    return stress, state, dstrain

@@ -1,0 +1,316 @@
+"""Drucker-Prager and Drucker-Prager cap: returns, consistent tangents, yield conditions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from granucol.cases import load_case
+from granucol.constitutive import (
+    DruckerPrager,
+    DruckerPragerCap,
+    drucker_prager_constants,
+    from_case,
+)
+from granucol.constitutive.base import (
+    REGIME_APEX,
+    REGIME_CAP,
+    REGIME_CONE,
+    REGIME_CORNER,
+    REGIME_ELASTIC,
+    invariants,
+)
+from granucol.constitutive.plasticity import cap_solve, elastic_trial
+
+PHI = math.radians(37.0)
+
+
+@pytest.fixture(scope="module")
+def cap() -> DruckerPragerCap:
+    return from_case(load_case("alumina-pmma"), "cap")  # type: ignore[return-value]
+
+
+@pytest.fixture(scope="module")
+def dp() -> DruckerPrager:
+    return from_case(load_case("alumina-pmma"), "drucker-prager")  # type: ignore[return-value]
+
+
+def fd_tangent(mat, stress, state, dstrain, h=1e-7):
+    """Central finite difference of stress_new with respect to the strain increment."""
+    n = dstrain.shape[1]
+    out = np.zeros((dstrain.shape[0], n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        sp, _, _ = mat.update(stress, state, dstrain + e)
+        sm, _, _ = mat.update(stress, state, dstrain - e)
+        out[:, :, j] = (sp - sm) / (2 * h)
+    return out
+
+
+def hydro(p: float, ncomp: int = 4) -> np.ndarray:
+    s = np.zeros((1, ncomp))
+    s[0, :3] = -p
+    return s
+
+
+# ------------------------------------------------------------------ constants
+
+
+def test_outer_cone_reference_constants():
+    alpha, k = drucker_prager_constants(PHI, 0.0, "outer")
+    assert alpha == pytest.approx(0.29, abs=0.001)  # thesis 5.2.1: alpha = 0.29, 16.16 deg
+    assert math.degrees(math.atan(alpha)) == pytest.approx(16.16, abs=0.02)
+    assert k == 0.0
+    a_in, _ = drucker_prager_constants(PHI, 0.0, "inner")
+    a_ps, _ = drucker_prager_constants(PHI, 0.0, "plane-strain")
+    assert a_ps < a_in < alpha
+    _, k1 = drucker_prager_constants(PHI, 0.01, "outer")
+    assert k1 == pytest.approx(6 * 0.01 * math.cos(PHI) / (math.sqrt(3) * (3 - math.sin(PHI))))
+
+
+def test_outer_cone_matches_mohr_coulomb_in_triaxial_compression():
+    # on the compression meridian the outer cone is the Mohr-Coulomb surface:
+    # sigma1/sigma3 = (1 + sin phi)/(1 - sin phi) with c = 0
+    from granucol.constitutive.driver import triaxial_failure_stress
+
+    alpha, _ = drucker_prager_constants(PHI, 0.0, "outer")
+    q = triaxial_failure_stress(0.05, alpha)
+    assert q / 0.05 == pytest.approx((1 + math.sin(PHI)) / (1 - math.sin(PHI)), rel=1e-12)
+
+
+# ------------------------------------------------------------------ regimes + tangents
+
+
+def _cap_cases():
+    """(name, stress, state [eps_v_p, X, regime], dstrain, expected regime)."""
+    s0 = hydro(0.05)
+    return [
+        ("elastic", s0, [0.0, 0.15, 0], [5e-4, 0.0, 0.0, 0.0], REGIME_ELASTIC),
+        ("cap", s0, [0.0, 0.15, 0], [-0.002, -0.004, -0.001, 0.001], REGIME_CAP),
+        ("cap-hydrostatic", s0, [0.0, 0.15, 0], [-0.001, -0.001, -0.001, 0.0], REGIME_CAP),
+        ("cone", s0, [0.0, 0.6, 0], [0.003, -0.006, 0.003, 0.001], REGIME_CONE),
+        ("corner", s0, [0.0, 0.2, 0], [0.006, -0.006, 0.002, 0.001], REGIME_CORNER),
+        ("apex", s0, [0.0, 0.15, 0], [0.01, 0.01, 0.01, 0.0], REGIME_APEX),
+    ]
+
+
+@pytest.mark.parametrize("case", _cap_cases(), ids=lambda c: c[0])
+def test_cap_consistent_tangent_matches_finite_differences(cap, case):
+    _, stress, state, dstrain, regime = case
+    state = np.array([state], dtype=float)
+    dstrain = np.array([dstrain], dtype=float)
+    new, st_new, tangent = cap.update(stress, state, dstrain)
+    assert int(st_new[0, 2]) == regime
+    fd = fd_tangent(cap, stress, state, dstrain)
+    scale = max(np.abs(fd).max(), 1e-12 * cap.E)
+    if regime == REGIME_APEX:
+        np.testing.assert_allclose(tangent, 0.0, atol=1e-12)
+        np.testing.assert_allclose(fd, 0.0, atol=1e-8)
+        return
+    assert np.abs(tangent - fd).max() <= 1e-6 * scale
+
+
+@pytest.mark.parametrize(
+    "dstrain, regime",
+    [
+        ([1e-4, 0.0, 0.0, 0.0], REGIME_ELASTIC),
+        ([0.003, -0.006, 0.003, 0.001], REGIME_CONE),
+        ([0.01, 0.01, 0.01, 0.0], REGIME_APEX),
+    ],
+)
+@pytest.mark.parametrize("ncomp", [4, 6])
+def test_drucker_prager_tangent_and_regimes(dp, dstrain, regime, ncomp):
+    stress = hydro(0.05, ncomp)
+    de = np.zeros((1, ncomp))
+    de[0, :4] = dstrain
+    if ncomp == 6:
+        de[0, 4:] = [0.4 * dstrain[3], -0.3 * dstrain[3]]
+    state = dp.initial_state(1)
+    new, st_new, tangent = dp.update(stress, state, de)
+    assert int(st_new[0, 1]) == regime
+    fd = fd_tangent(dp, stress, state, de)
+    assert np.abs(tangent - fd).max() <= 1e-6 * max(np.abs(fd).max(), 1.0)
+    if regime == REGIME_CONE:
+        f = dp.yield_function(new)
+        assert abs(f[0]) <= 1e-10 * np.abs(new).max()
+    if regime == REGIME_APEX:
+        np.testing.assert_allclose(new, 0.0, atol=1e-15)  # cohesionless apex: stress free
+
+
+def test_cap_tangent_3d(cap):
+    stress = np.array([[-0.05, -0.06, -0.045, 0.002, -0.001, 0.003]])
+    state = np.array([[0.0, 0.16, 0.0]])
+    de = np.array([[-0.002, -0.004, -0.001, 0.001, 0.0005, -0.0007]])
+    _, st_new, tangent = cap.update(stress, state, de)
+    assert int(st_new[0, 2]) == REGIME_CAP
+    fd = fd_tangent(cap, stress, state, de)
+    assert np.abs(tangent - fd).max() <= 1e-6 * np.abs(fd).max()
+
+
+# ------------------------------------------------------------------ yield conditions
+
+
+def _random_admissible(cap: DruckerPragerCap, rng: np.random.Generator, n: int):
+    """Random stresses inside cone and cap, random cap positions X in [0, 0.6] MPa."""
+    X = rng.uniform(0.0, 0.6, n)
+    L = cap.cap.L(X)
+    xi = rng.uniform(0.0, 1.0, n) * X
+    t_cone = cap.k + cap.alpha * xi
+    t_cap = np.sqrt(np.maximum((X - L) ** 2 - (xi - L) ** 2, 0.0)) / cap.R
+    t_max = np.where(xi <= L, t_cone, t_cap)
+    t = rng.uniform(0.0, 1.0, n) * t_max
+    direction = rng.normal(size=(n, 4))
+    direction[:, :3] -= direction[:, :3].mean(axis=1, keepdims=True)
+    _, td, _ = invariants(direction)
+    s = direction * (t / td)[:, None]
+    s[:, :3] -= xi[:, None] / 3.0
+    state = np.column_stack([np.zeros(n), X, np.zeros(n)])
+    return s, state
+
+
+def _check_admissible(cap, new, st_new, tol=1e-10):
+    assert np.all(np.isfinite(new)) and np.all(np.isfinite(st_new))
+    f_cone, f_cap = cap.yield_functions(new, st_new[:, 1])
+    i1, t, _ = invariants(new)
+    scale = np.abs(i1) + t + 1e-300
+    assert np.all(f_cone <= tol * scale + 1e-15)
+    assert np.all(f_cap <= tol * scale + 1e-15)
+    assert np.all(st_new[:, 1] >= 0.0)  # the cap never retreats past the origin
+    plastic = st_new[:, 2] != REGIME_ELASTIC
+    # on a plastic return the stress lies ON a surface
+    on = np.maximum(f_cone, np.where(np.isfinite(f_cap), f_cap, -np.inf))
+    assert np.all(np.abs(on[plastic & (t > 0)]) <= tol * scale[plastic & (t > 0)] + 1e-15)
+
+
+def test_random_increments_land_on_the_yield_surfaces(cap):
+    rng = np.random.default_rng(42)
+    stress, state = _random_admissible(cap, rng, 4000)
+    de = rng.normal(size=(4000, 4)) * rng.choice([1e-5, 1e-3, 1e-2], size=(4000, 1))
+    new, st_new, tangent = cap.update(stress, state, de)
+    _check_admissible(cap, new, st_new)
+    codes = set(np.unique(st_new[:, 2]).astype(int))
+    assert codes == {0, 1, 2, 3, 4}  # every regime visited
+    assert np.all(np.isfinite(tangent))
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    magnitude=st.floats(1e-8, 5e-2),
+    steps=st.integers(1, 4),
+)
+def test_hypothesis_random_paths_stay_admissible(cap, seed, magnitude, steps):
+    rng = np.random.default_rng(seed)
+    stress, state = _random_admissible(cap, rng, 16)
+    for _ in range(steps):
+        de = rng.normal(size=(16, 4)) * magnitude
+        stress, state, tangent = cap.update(stress, state, de)
+        _check_admissible(cap, stress, state)
+        assert np.all(np.isfinite(tangent))
+
+
+def test_update_does_not_modify_inputs(cap):
+    rng = np.random.default_rng(3)
+    stress, state = _random_admissible(cap, rng, 50)
+    de = rng.normal(size=(50, 4)) * 1e-3
+    copies = stress.copy(), state.copy(), de.copy()
+    cap.update(stress, state, de)
+    for a, b in zip((stress, state, de), copies, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+# ------------------------------------------------------------------ local Newton
+
+
+def test_local_newton_converges_quadratically(cap):
+    stress = hydro(0.05)
+    de = np.array([[-0.004, -0.012, -0.002, 0.003]])
+    tr = elastic_trial(stress, de, cap.K, cap.G)
+    sol = cap_solve(-tr.i1, tr.t, np.array([0.15]), cap.K, cap.G, cap.cap)
+    h = [e for e in sol.history if e > 0]
+    assert sol.converged.all() and sol.iterations <= 10
+    assert h[-1] <= 1e-14
+    # once in the quadratic regime: e_{k+1} <= C e_k^2
+    pairs = [(a, b) for a, b in zip(h[:-1], h[1:], strict=True) if a < 1e-2 and b > 1e-13]
+    assert pairs, h
+    for a, b in pairs:
+        assert b <= 10.0 * a * a, h
+
+
+def test_cone_return_keeps_the_cap_behind_the_origin(cap):
+    # large dilatant shear from a lightly consolidated state: the cap retreats to L = 0
+    stress = hydro(0.01)
+    state = np.array([[0.0, 0.03, 0.0]])
+    de = np.array([[0.05, -0.02, 0.05, 0.04]])
+    new, st_new, _ = cap.update(stress, state, de)
+    assert st_new[0, 1] == pytest.approx(cap.cap.x_min)
+    np.testing.assert_allclose(new, 0.0, atol=1e-14)  # c = 0: only the origin is admissible
+
+
+@pytest.mark.parametrize(
+    "state, dstrain, regime",
+    [
+        ([0.0, 0.15, 0.0], [-0.002, -0.004, -0.001, 0.001], REGIME_CAP),
+        ([0.0, 0.6, 0.0], [0.003, -0.006, 0.003, 0.001], REGIME_CONE),
+    ],
+)
+def test_thesis_continuum_tangent_is_the_small_step_limit(cap, state, dstrain, regime):
+    """cap-thesis returns the continuum tangent: the limit of the algorithmic one as de -> 0."""
+    thesis = from_case(load_case("alumina-pmma"), "cap-thesis")
+    s0 = hydro(0.05)
+    st0 = np.array([state])
+    de = np.array([dstrain])
+    s1, st1, _ = cap.update(s0, st0, de)
+    _, a, d_alg = cap.update(s1, st1, 1e-7 * de)
+    _, b, d_con = thesis.update(s1, st1, 1e-7 * de)
+    assert int(a[0, 2]) == int(b[0, 2]) == regime
+    assert np.abs(d_alg - d_con).max() <= 1e-3 * np.abs(d_alg).max()
+
+
+def test_cohesion_and_initial_cap():
+    """c > 0 (k > 0, apex in tension, cap limit X >= R k) and X0 > 0: same guarantees."""
+    case = load_case("alumina-pmma", {"material.cohesion": "0.01 MPa", "material.cap.X0": "0.3"})
+    mat = from_case(case, "cap")
+    assert mat.k > 0 and mat.initial_state(1)[0, 1] == pytest.approx(0.3)
+    rng = np.random.default_rng(5)
+    stress, state = _random_admissible(mat, rng, 2000)
+    state[:, 1] = np.maximum(state[:, 1], mat.cap.x_min)
+    de = rng.normal(size=(2000, 4)) * rng.choice([1e-5, 1e-3, 1e-2], size=(2000, 1))
+    new, st_new, tangent = mat.update(stress, state, de)
+    _check_admissible(mat, new, st_new)
+    assert np.all(st_new[:, 1] >= mat.cap.x_min)
+    for code in range(5):
+        idx = np.flatnonzero(st_new[:, 2] == code)[:5]
+        assert idx.size
+        fd = fd_tangent(mat, stress[idx], state[idx], de[idx])
+        assert np.abs(fd - tangent[idx]).max() <= 1e-6 * max(np.abs(fd).max(), 1.0)
+    # hydrostatic loading is elastic until the cap at X0 = 0.3 (p = 0.1)
+    from granucol.constitutive.driver import hydrostatic
+
+    res = hydrostatic(mat, 0.15, 30)
+    p = -res.I1[:31] / 3
+    assert set(np.array(res.regime[:31])[p < 0.1 - 1e-9]) == {"elastic"}
+    assert set(np.array(res.regime[:31])[p > 0.1 + 1e-9]) == {"cap"}
+
+
+def test_apex_stiffness_option():
+    mat = from_case(load_case("alumina-pmma"), "cap")
+    de = np.array([[0.01, 0.01, 0.01, 0.0]])
+    stress = hydro(0.05)
+    state = np.array([[0.0, 0.15, 0.0]])
+    _, st_new, d0 = mat.update(stress, state, de)
+    assert int(st_new[0, 2]) == REGIME_APEX
+    np.testing.assert_array_equal(d0, 0.0)
+    mat.apex_stiffness = 1e-6
+    try:
+        _, _, d1 = mat.update(stress, state, de)
+    finally:
+        mat.apex_stiffness = 0.0
+    np.testing.assert_allclose(d1[0], 1e-6 * mat.elastic_tangent(4))

@@ -1,0 +1,104 @@
+import json
+import math
+
+import numpy as np
+import pytest
+
+from granucol import janssen, mobilization
+from granucol.cases import load_case
+
+R = 37.5
+
+
+def _write(path, rows, header):
+    path.write_text(header + "\n" + "\n".join(",".join(str(v) for v in r) for r in rows) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("direction,gamma", [("down", 0.0), ("up", 0.0), ("up", 6.77e-6)])
+def test_fit_recovers_exact_mu_k_with_known_support(tmp_path, direction, gamma):
+    q = 0.3
+    case = load_case().with_overrides({"loading.direction": direction,
+                                       "material.unit_weight": gamma})
+    rows = []
+    for length in (75.0, 150.0, 225.0):
+        for support in (0.002, 0.01):
+            s = janssen.mobilization_stress(support, gamma, q, 1.0, R, length, direction)
+            rows.append((length, support, repr(s)))
+    path = _write(tmp_path / "m.csv", rows, "length_mm,support_MPa,mobilization_stress_MPa")
+    fit = mobilization.fit_measurements(case, mobilization.read_measurements(path, R))
+    assert fit.mu_K.value == pytest.approx(q, rel=1e-8)
+    assert fit.support is None
+    assert fit.log_residual_std < 1e-8
+
+
+def test_fit_recovers_mu_k_and_support_from_several_lengths(tmp_path):
+    q, support = 0.25, 0.004
+    rows = [(length, repr(support * math.exp(2 * q * length / R)))
+            for length in (75.0, 150.0, 225.0)]
+    path = _write(tmp_path / "m.csv", rows, "length_mm,mobilization_stress_MPa")
+    fit = mobilization.fit_measurements(load_case(), mobilization.read_measurements(path, R))
+    assert fit.mu_K.value == pytest.approx(q, rel=1e-8)
+    assert fit.support.value == pytest.approx(support, rel=1e-8)
+
+
+def test_synthetic_scattered_data_fit_covers_the_truth():
+    case = load_case().with_overrides({"loading.direction": "up"})
+    hits = 0
+    for seed in range(100):
+        rows = mobilization.synthetic_measurements(mu_K=0.34, seed=seed)
+        data = mobilization.Measurements(
+            "synthetic", np.array([r["length_mm"] for r in rows]),
+            np.array([r["mobilization_stress_MPa"] for r in rows]),
+            np.array([r["top_weight_N"] / (math.pi * R**2) for r in rows]),
+            tuple(r["series"] for r in rows))
+        fit = mobilization.fit_measurements(case, data)
+        hits += fit.mu_K.contains(0.34)
+        assert fit.ratio_to_case > 3  # the synthetic set is ~4x the prediction, as in 4.4
+    assert hits >= 88  # nominal 95 % coverage; P(hits < 88) = 0.5 % for a correct interval
+
+
+def test_shipped_synthetic_file_is_labelled_and_fits(cli, tmp_path):
+    from importlib import resources
+
+    path = resources.files("granucol") / "data" / "mobilization-synthetic.csv"
+    assert "SYNTHETIC" in path.read_text().splitlines()[0]
+    code, out, err = cli("mobilize", "fit", str(path), "--set", "loading.direction=up",
+                         "--json", "--out", str(tmp_path))
+    assert code == 0, err
+    data = json.loads(out)
+    lo, hi = data["mu_K_uncertainty"]["ci95"]
+    assert lo < 0.34 < hi
+    assert 3 < data["measured_over_case_prediction"] < 6
+    assert (tmp_path / "mobilization_fit.png").exists()
+
+
+@pytest.mark.parametrize("content,needle", [
+    ("length_mm,mobilization_stress_MPa\n75,0.01\n", "too few"),
+    ("length_mm,stress_MPa\n75,0.01\n150,0.02\n", "mobilization_stress_MPa"),
+    ("length_cm,mobilization_stress_MPa\n7.5,0.01\n15,0.02\n", "wrong unit"),
+    ("length_mm,mobilization_stress_MPa\n75,abc\n150,0.02\n", "row 1"),
+    ("length_mm,mobilization_stress_MPa\n-75,0.01\n150,0.02\n", "row 1"),
+    ("length_mm,support_MPa,top_weight_N,mobilization_stress_MPa\n75,0.01,1,0.02\n"
+     "150,0.01,1,0.03\n", "not both"),
+    ("length_mm,mobilization_stress_MPa\n75,0.01\n75,0.02\n75,0.03\n", "two column lengths"),
+])
+def test_malformed_measurements_exit_2(cli, tmp_path, content, needle):
+    path = tmp_path / "bad.csv"
+    path.write_text(content)
+    code, out, err = cli("mobilize", "fit", str(path), "--json")
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and needle in err and str(path) in err
+
+
+def test_fourier_bessel_mobilization_uses_the_improved_k_profile():
+    case = load_case()
+    result = mobilization.fourier_bessel_mobilization(case)
+    z, K = np.asarray(result["K_z"]["z"]), np.asarray(result["K_z"]["K"])
+    assert K[0] == pytest.approx(0.4706, abs=2e-3) and 0.48 < K[-1] < 0.49  # Fig 3.14
+    # weightless, pushed down: sigma_load = s exp((2 mu / R) int_0^L K dz)
+    integral = np.trapezoid(K, z)
+    expected = 0.01 * math.exp(2 * 0.36 / R * integral)
+    assert result["sigma_load"] == pytest.approx(expected, rel=1e-3)
+    janssen_value = mobilization.janssen_mobilization(case)["sigma_load"]
+    assert janssen_value < result["sigma_load"] < 0.01 * math.exp(2 * 0.36 * K.max() * 4)
