@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from granucol.cli import run
 
-COMMANDS = [["janssen"], ["mobilize"], ["design-spring"], ["case", "show"], ["cases"]]
+COMMANDS = [["janssen"], ["mobilize", "--method", "janssen"], ["design-spring"], ["case", "show"],
+            ["cases"]]
 
 BAD_INPUTS = [
     (["--case", "/no/such/file.toml"], "--case"),
@@ -54,7 +55,8 @@ def test_mobilize_json_reference_case(cli_json):
 
 
 def test_mobilize_set_length_and_bounds(cli_json):
-    data = cli_json("mobilize", "--set", "column.length=225mm", "--mu-range", "0.3,0.42")
+    data = cli_json("mobilize", "--method", "janssen", "--set", "column.length=225mm",
+                    "--mu-range", "0.3,0.42")
     assert data["length"] == 225.0
     assert data["bounds"]["sigma_load_min"] < data["sigma_load"] < data["bounds"]["sigma_load_max"]
 
@@ -73,7 +75,7 @@ def test_design_spring_json(cli_json):
      (["design-spring", "--min-stress", "1 mm"], "--min-stress"),
      (["design-spring", "--safety-factor", "0.5"], "--safety-factor"),
      (["mobilize", "--method", "magic"], "--method"),
-     (["mobilize", "--mu-range", "0.3"], "--mu-range"),
+     (["mobilize", "--method", "janssen", "--mu-range", "0.3"], "--mu-range"),
      (["janssen", "--no-such-option"], "--no-such-option")],
 )
 def test_bad_options_exit_2(cli, args, field):
@@ -83,7 +85,7 @@ def test_bad_options_exit_2(cli, args, field):
 
 
 def test_out_writes_figures_and_data(cli, tmp_path):
-    code, _, err = cli("mobilize", "--out", str(tmp_path / "o"))
+    code, _, err = cli("mobilize", "--method", "janssen", "--out", str(tmp_path / "o"))
     assert code == 0, err
     names = {p.name for p in (tmp_path / "o").iterdir()}
     assert {"fig2_9_janssen_stresses.png", "fig6_20_mobilization_vs_support.png",

@@ -220,3 +220,32 @@ def test_csv_path_bad_input(tmp_path, text):
     path.write_text(text, encoding="utf-8")
     with pytest.raises(InputError):
         read_path_csv(path)
+
+
+def test_stress_control_tolerance_does_not_scale_with_E():
+    """A stiff material (E = 1500 MPa) with cap-thesis's loose 1 % tolerance: the stress
+    targets of 0.1 MPa must still be met to about 1 % at every increment (a tolerance floor
+    proportional to E would accept the unloaded state at the first increments)."""
+    stiff = from_case(load_case("alumina-pmma", {"material.E": "1500 MPa"}), "cap-thesis")
+    n = 20
+    res = hydrostatic(stiff, 0.1, n)
+    up = 0.1 * np.arange(1, n + 1) / n
+    target = np.concatenate([[0.0], up, 0.1 - up, up])
+    np.testing.assert_allclose(-res.I1 / 3.0, target, atol=1e-2 * 0.1)
+
+
+def test_cap_thesis_is_finite_where_the_hardening_saturates():
+    """At 1000 MPa, kappa'(X) = W D/3 exp(-D X/3) underflows to 0 (saturated compaction,
+    eps_v^p -> W): the sub-stepped update and its continuum tangent must stay finite, and the
+    plastic volumetric strain must approach -W."""
+    import warnings
+
+    mat = from_case(CASE, "cap-thesis")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        hyd = hydrostatic(mat, 1000.0, 20)
+        oed = oedometer(mat, 1000.0, 20)
+    for res in (hyd, oed):
+        assert np.all(np.isfinite(res.stress)) and np.all(np.isfinite(res.strain))
+    assert -oed.eps_v_plastic[20] == pytest.approx(mat.cap.W, rel=1e-6)
+    assert -hyd.I1[20] / 3.0 == pytest.approx(1000.0, rel=2e-2)

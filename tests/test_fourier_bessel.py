@@ -75,6 +75,7 @@ def test_from_case_uses_the_case_and_janssen_k():
         ({"nu": 0.5}, "material.nu"),
         ({"nu": -1.0}, "material.nu"),
         ({"E": 0.0}, "material.E"),
+        ({"surcharge": 0.0}, "loading.surcharge"),
     ],
 )
 def test_bad_input_names_the_field(changes, field):
@@ -233,6 +234,27 @@ def test_no_overflow_for_many_terms_short_l_large_r(terms, sampling_length, radi
     assert all(np.isfinite(v).all() for v in f.values())
     assert np.max(np.abs(f["u_r"][-1])) <= 1e-14 * max(1.0, np.max(np.abs(f["u_z"])))
     assert np.isfinite(fb.mu_close(s, z)).all()
+
+
+def test_finite_beyond_scipys_ive_range():
+    """alpha_n R above ~1e10, where scipy's ive returns NaN (aspect ratios R / L of 1e7 and
+    more: a 1e-6 mm slab with R = 37.5 mm, or R = 1e10 mm): the asymptotic branch keeps the
+    fields finite, u_r(R) = 0 to round-off and the section average equal to the slice
+    balance."""
+    for changes in ({"length": 1e-6, "sampling_length": 2e-6, "terms": 2000},
+                    {"radius": 1e10, "terms": 500}):
+        P = problem(**changes)
+        s = fb.solve(P)
+        assert s.alpha[-1] * P.radius > 1e10
+        r = np.linspace(0, P.radius, 11)
+        z = np.linspace(0, P.length, 21)
+        f = s.fields_arrays(r, z)
+        assert all(np.isfinite(v).all() for v in f.values())
+        # u_r(R) = X (p - rho) cancels terms of size X = alpha R: round-off is ~ eps X
+        X_max = s.alpha[-1] * P.radius
+        scale = max(1.0, np.max(np.abs(f["u_z"])))
+        assert np.max(np.abs(f["u_r"][-1])) <= 1e-14 * X_max * scale
+        np.testing.assert_allclose(gauss_average(s, z), s.mean_sigma_z(z), rtol=1e-6)
 
 
 def test_dataset_has_coords_units_and_sign_convention(thesis_solution):
@@ -410,3 +432,35 @@ def test_cli_out_writes_figures_and_netcdf(cli, tmp_path):
     ds = xr.open_dataset(tmp_path / "fourier_bessel_fields.nc", engine="h5netcdf")
     assert set(fb.FIELDS) <= set(ds.data_vars) and ds.attrs["sign_convention"]
     assert not any(n.endswith(".tmp") for n in names)
+
+
+# ------------------------------------------------ extreme but valid inputs
+
+
+@pytest.mark.parametrize("method", ["regression", "profile"])
+@pytest.mark.parametrize(
+    "changes",
+    [{"radius": 0.01}, {"mu": 100.0}, {"mu": 3.0}, {"mu": 3.0, "terms": 500}],
+    ids=["tiny-radius", "mu-100", "mu-3", "mu-3-N500"],
+)
+def test_improvement_stays_finite_when_the_decay_is_not_resolved(changes, method):
+    """A decay length far below the series resolution: sigma_z^J underflows (mu = 100 or
+    R = 0.01 mm: exp(-5000)), the ratio of eq 3.119 is 0/0 there and the series can put the
+    wall in tension. The iteration must still give finite K and mu_close, without warnings."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = fb.improve(problem(**changes), iterations=2, method=method)
+    for it in result.iterations:
+        assert np.all(np.isfinite(it.K)) and np.all(np.isfinite(it.mu_close))
+        assert np.isfinite(it.error(changes.get("mu", MU))["max"])
+
+
+def test_frictionless_wall_is_uniform_compression_with_zero_error():
+    """mu = 0: no wall shear, the polynomial state alone; mu_close = 0 exactly, the Janssen
+    error is the absolute |mu_close| = 0 (not 0/0) and K_closer is nu/(1-nu) everywhere."""
+    result = fb.improve(problem(mu=0.0), iterations=2)
+    for it in result.iterations:
+        assert it.error(0.0) == {"max": 0.0, "mean": 0.0}
+        np.testing.assert_allclose(it.K, K0, rtol=1e-12)

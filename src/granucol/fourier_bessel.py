@@ -149,17 +149,28 @@ class FourierBesselProblem:
             raise InputError(f"must be >= 0, got {self.mu:g}", field="wall.mu")
         if not (self.K > 0 and math.isfinite(self.K)):
             raise InputError(f"must be > 0, got {self.K:g}", field="janssen.K")
-        if not math.isfinite(self.surcharge):
-            raise InputError("must be finite", field="loading.surcharge")
+        if not (math.isfinite(self.surcharge) and self.surcharge > 0.0):
+            raise InputError(
+                f"must be > 0 (the Fourier-Bessel column is weightless: the surcharge is "
+                f"its only load), got {self.surcharge:g} MPa",
+                field="loading.surcharge",
+            )
 
     @property
     def shear_modulus(self) -> float:
-        return self.E / (2.0 * (1.0 + self.nu))
+        """G = E / (2 (1 + nu)) (:class:`granucol.constitutive.elastic.ElasticParameters`)."""
+        return self._elastic.G
 
     @property
     def constrained_modulus(self) -> float:
-        """M = E (1 - nu) / ((1 + nu)(1 - 2 nu)), the uniaxial-strain modulus."""
-        return self.E * (1.0 - self.nu) / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu))
+        """M = E (1 - nu) / ((1 + nu)(1 - 2 nu)), the uniaxial-strain modulus (eq 4.6)."""
+        return self._elastic.M
+
+    @property
+    def _elastic(self) -> Any:
+        from granucol.constitutive.elastic import ElasticParameters
+
+        return ElasticParameters(self.E, self.nu)
 
     @property
     def k_elastic(self) -> float:
@@ -300,6 +311,29 @@ def cosine_coefficients(
 # ------------------------------------------------------------ the solution
 
 
+#: above this argument scipy's ``ive`` returns NaN (from about 1e10); the asymptotic series
+#: is used instead, its three terms exact to round-off there
+_IVE_ASYMPTOTIC = 1e8
+
+
+def _ive(order: int, x: ArrayLike) -> FloatArray:
+    """Exponentially scaled I_order(x) e^-x, finite for every x >= 0.
+
+    ``scipy.special.ive`` below 1e8; beyond, the large-argument expansion
+    ``(1 - (m-1)/(8x) + (m-1)(m-9)/(2 (8x)^2)) / sqrt(2 pi x)``, ``m = 4 order^2``
+    (Abramowitz & Stegun 9.7.1), whose next term is below 1e-25 relative.
+    """
+    x = np.asarray(x, dtype=float)
+    big = x > _IVE_ASYMPTOTIC
+    if not np.any(big):
+        return special.ive(order, x)
+    m = 4.0 * order * order
+    xb = np.where(big, x, 1.0)
+    t = 1.0 / (8.0 * xb)
+    asym = (1.0 - (m - 1.0) * t + 0.5 * (m - 1.0) * (m - 9.0) * t * t) / np.sqrt(2 * np.pi * xb)
+    return np.where(big, asym, special.ive(order, np.where(big, 0.0, x)))
+
+
 def _scaled_radial(alpha: FloatArray, r: FloatArray, radius: float) -> dict[str, FloatArray]:
     """Radial factors, shape (len(r), N), every Bessel function divided by I1(alpha R).
 
@@ -308,14 +342,14 @@ def _scaled_radial(alpha: FloatArray, r: FloatArray, radius: float) -> dict[str,
     """
     X = alpha * radius
     x = np.outer(r, alpha)
-    ive1_X = special.ive(1, X)
+    ive1_X = _ive(1, X)
     scale = np.exp(x - X[None, :]) / ive1_X[None, :]  # <= 1/ive1: no overflow, r <= R
-    p = special.ive(0, x) * scale
-    q = special.ive(1, x) * scale
+    p = _ive(0, x) * scale
+    q = _ive(1, x) * scale
     with np.errstate(divide="ignore", invalid="ignore"):
-        i1_over_x = np.where(x > 0, special.ive(1, x) / np.where(x > 0, x, 1.0), 0.5)
+        i1_over_x = np.where(x > 0, _ive(1, x) / np.where(x > 0, x, 1.0), 0.5)
     s = i1_over_x * scale
-    c = X * special.ive(0, X) / ive1_X
+    c = X * _ive(0, X) / ive1_X
     return {"x": x, "p": p, "q": q, "s": s, "c": np.broadcast_to(c, x.shape)}
 
 
@@ -349,7 +383,7 @@ class FourierBesselSolution:
     def A(self) -> FloatArray:
         """Coefficients A_n = -B_n X I0(X)/I1(X) (eq 3.97)."""
         X = self.alpha * self.problem.radius
-        return -self.B * X * special.ive(0, X) / special.ive(1, X)
+        return -self.B * X * _ive(0, X) / _ive(1, X)
 
     # ---------------------------------------------------------------- fields
     def fields_arrays(
@@ -410,7 +444,7 @@ class FourierBesselSolution:
         """u_z(R, Lcyl) of the unshifted solution (section 6.1.1, eq 6.5)."""
         P = self.problem
         X = self.alpha * P.radius
-        rho = special.ive(0, X) / special.ive(1, X)
+        rho = _ive(0, X) / _ive(1, X)
         # at r = R: p = rho, q = 1  ->  -X rho^2 + 4(1-nu) rho + X
         f = X * (1.0 - rho**2) + 4.0 * (1.0 - P.nu) * rho
         a = self.amplitude_tension
@@ -473,7 +507,7 @@ class FourierBesselSolution:
         P = self.problem
         nu = P.nu
         X = self.alpha * P.radius
-        rho = special.ive(0, X) / special.ive(1, X)
+        rho = _ive(0, X) / _ive(1, X)
         a = self.amplitude_tension
         sin_z = np.sin(np.outer(z, self.alpha))
         cos_z = np.cos(np.outer(z, self.alpha))
@@ -567,10 +601,14 @@ def janssen_sigma_z_of_K(
     x, w = np.polynomial.legendre.leggauss(order)
     nodes = 0.5 * flat[:, None] * (1.0 + x[None, :])
     integral = 0.5 * flat * (np.asarray(K(nodes.ravel()), dtype=float).reshape(nodes.shape) @ w)
-    return (surcharge * np.exp(-2.0 * mu / radius * integral)).reshape(z.shape)
+    # K >= 0 makes the exponent <= 0; the cap keeps a K that dips below zero from overflowing
+    exponent = np.minimum(-2.0 * mu / radius * integral, 0.0)
+    return (surcharge * np.exp(exponent)).reshape(z.shape)
 
 
 REGRESSION_TERMS = 4
+#: K_closer (eq 3.119) is formed only where sigma_z^J exceeds this fraction of the surcharge
+K_RATIO_FLOOR = 1e-8
 
 
 def _regression_basis(z: FloatArray, scale: float) -> FloatArray:
@@ -640,8 +678,11 @@ class Iteration:
     k_function: Callable[[FloatArray], FloatArray] | None
 
     def error(self, mu: float) -> dict[str, float]:
-        """Janssen error: relative deviation of mu_close from mu (max and mean of |.|)."""
-        rel = np.abs(self.mu_close / mu - 1.0)
+        """Janssen error: relative deviation of mu_close from mu (max and mean of |.|).
+
+        For a frictionless wall (``mu = 0``) the absolute deviation ``|mu_close|``.
+        """
+        rel = np.abs(self.mu_close - mu) / (mu if mu > 0 else 1.0)
         return {"max": float(np.max(rel)), "mean": float(np.mean(rel))}
 
 
@@ -703,7 +744,10 @@ def improve(
 
     def sigma_j(zz: FloatArray, kf: Callable[[FloatArray], FloatArray]) -> FloatArray:
         if isinstance(kf, KRegression):
-            return P.surcharge * np.exp(-2.0 * P.mu / P.radius * kf.integral(zz))
+            # a fitted K >= 0 never makes the exponent positive; the cap only guards a
+            # regression that dips below zero from overflowing
+            exponent = np.minimum(-2.0 * P.mu / P.radius * kf.integral(zz), 0.0)
+            return P.surcharge * np.exp(exponent)
         return janssen_sigma_z_of_K(zz, kf, P.surcharge, P.mu, P.radius)
 
     history = [Iteration(0, k_fun(z_out), mu_close(solution, z_out), solution, None)]
@@ -712,13 +756,32 @@ def improve(
         if tolerance is not None and history[-1].error(P.mu)["max"] < tolerance:
             break
         sigma_r_wall = history[-1].solution.wall(z_fit)["sigma_r"]
-        k_closer = sigma_r_wall / sigma_j(z_fit, k_fun)  # eq 3.119
+        sigma_jz = sigma_j(z_fit, k_fun)
+        # eq 3.119 where the Janssen stress is resolved: a very strong decay (large mu K / R)
+        # takes it below round-off of the surcharge, where the ratio is noise, 0/0 or inf,
+        # and a series that does not resolve the decay can even put the wall in tension;
+        # K is fitted on the leading resolved depths and held at its last value beyond
+        # (and where the series has the wall in compression: K > 0)
+        usable = (
+            np.isfinite(sigma_jz)
+            & (np.abs(sigma_jz) > K_RATIO_FLOOR * abs(P.surcharge))
+            & (sigma_r_wall > 0.0)
+        )
+        n_use = int(np.argmin(usable)) if not usable.all() else usable.size
+        if n_use < 2 * REGRESSION_TERMS:
+            break  # nothing left to improve on: the decay is not resolved at all
+        z_use = z_fit[:n_use]
+        k_closer = sigma_r_wall[:n_use] / sigma_jz[:n_use]  # eq 3.119
         if method == "regression":
-            new_k: Callable[[FloatArray], FloatArray] = fit_k_regression(z_fit, k_closer, scale)
+            new_k: Callable[[FloatArray], FloatArray] = fit_k_regression(z_use, k_closer, scale)
+            if n_use < z_fit.size:
+                new_k = KProfile(z_fit, np.concatenate([
+                    new_k(z_use), np.full(z_fit.size - n_use, new_k(z_use[-1]))
+                ]))
         else:
             width = 4.0 * P.sampling_length / (2 * P.terms - 1) if smoothing is None else smoothing
             window = max(1, int(round(width / (z_fit[1] - z_fit[0]))) | 1)
-            new_k = KProfile(z_fit, _smooth(k_closer, window))
+            new_k = KProfile(z_use, _smooth(k_closer, window))
         k_fun = new_k
 
         def shear(zz: FloatArray, kf: Callable[[FloatArray], FloatArray] = new_k) -> FloatArray:

@@ -261,3 +261,326 @@ def synthetic_measurements(mu_K: float = 0.34, radius: float = 37.5, seed: int =
                                  "mobilization_stress_MPa": round(exact * factor, 6),
                                  "series": day})
     return rows
+
+
+# ------------------------------------------------------------------ FEM (Figs 6.16-6.21)
+MOBILIZATION_MESH = (75, 25)  # thesis 6.3.2b: 75 radial x 25 axial CAX4
+RIGID_RATIO = 0.995  # far-end / loaded-end velocity at which the column moves as a rigid body
+
+
+@dataclass
+class FemStep:
+    """One converged state of the mobilization run (forces N, displacements mm)."""
+
+    t: float  # loaded-end displacement (displacement control) or stress (force control)
+    loaded_force: float
+    top_force: float
+    bottom_force: float
+    top_displacement: float
+    bottom_displacement: float
+    slip_fraction: float
+    iterations: int
+    force_balance_error: float
+
+
+@dataclass
+class FemMobilization:
+    """Result of :func:`fem_mobilization` (compression-positive; MPa, N, mm)."""
+
+    control: str
+    direction: str
+    sigma_load: float
+    force: float
+    support: float
+    length: float
+    radius: float
+    force_balance_error: float
+    onset: float  # loaded-end displacement (or stress) at the onset of sliding
+    bracket: tuple[float, float]
+    rigid_ratio: float  # far-end / loaded-end velocity just after the onset (1 = rigid)
+    steps: list[FemStep]
+    wall: dict[str, Any]  # wall profile at the onset (Fig 6.19)
+    loading_surface: dict[str, Any]  # sigma_z over r at the loaded end (Fig 6.18)
+    newton_iterations: int
+    seconds: float
+    material: str
+    mesh: tuple[int, int]
+
+    def curve(self) -> dict[str, list[float]]:
+        return {
+            "top_displacement": [s.top_displacement for s in self.steps],
+            "top_force": [s.top_force for s in self.steps],
+            "bottom_displacement": [s.bottom_displacement for s in self.steps],
+            "bottom_force": [s.bottom_force for s in self.steps],
+            "loading_force": [s.loaded_force for s in self.steps],
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": "fem",
+            "sigma_load": self.sigma_load,
+            "force": self.force,
+            "support": self.support,
+            "length": self.length,
+            "direction": self.direction,
+            "control": self.control,
+            "force_balance_error": self.force_balance_error,
+            "curve": self.curve(),
+            "wall_slip_fraction": [s.slip_fraction for s in self.steps],
+            "onset": self.onset,
+            "onset_bracket": list(self.bracket),
+            "rigid_ratio": self.rigid_ratio,
+            "wall": self.wall,
+            "loading_surface": self.loading_surface,
+            "newton_iterations": self.newton_iterations,
+            "steps": len(self.steps),
+            "seconds": self.seconds,
+            "material": self.material,
+            "mesh": list(self.mesh),
+            "units": {"stress": "MPa", "force": "N", "length": "mm"},
+        }
+
+
+class _MobilizationRun:
+    """Builds the FE mobilization problem of a case and drives it (thesis 6.3.2b)."""
+
+    def __init__(self, case, control: str, contact: str, rough_platen: bool):
+        from granucol.fem import Face, Problem, System, WallContact
+        from granucol.fem.problems import material_of, mesh_from_case
+
+        if control not in ("displacement", "force"):
+            raise InputError(f"must be 'displacement' or 'force', got {control!r}",
+                             field="--control")
+        if contact not in ("exact", "penalty"):
+            raise InputError(f"must be 'exact' or 'penalty', got {contact!r}", field="--contact")
+        self.case, self.control = case, control
+        self.direction = case.loading.direction
+        self.mesh = mesh_from_case(case, case.column.length, MOBILIZATION_MESH)
+        self.material = material_of(case)
+        if hasattr(self.material, "apex_stiffness"):
+            # a cohesionless apex has no stiffness; keep the stress-free points solvable
+            import dataclasses
+
+            if dataclasses.is_dataclass(self.material) and self.material.apex_stiffness == 0:
+                self.material = dataclasses.replace(self.material, apex_stiffness=1e-6)
+        support = case.loading.support
+        hold = Face.traction(support, ramp=False)
+        if control == "displacement":
+            push = Face.platen(1.0, rough=rough_platen)  # t = loaded-end displacement (mm)
+        else:
+            push = Face.traction(1.0, rough=rough_platen)  # t = loaded-end stress (MPa)
+        top, bottom = (push, hold) if self.direction == "down" else (hold, push)
+        self.problem = Problem(mesh=self.mesh, material=self.material,
+                               wall=WallContact(mu=case.wall.mu, method=contact),
+                               top=top, bottom=bottom, body_force=case.material.unit_weight,
+                               ramp_body_force=False)
+        self.system = System(self.problem)
+        self.area = math.pi * case.column.radius**2
+
+    # ------------------------------------------------------------------ helpers
+    def record(self, step) -> FemStep:
+        sys_ = self.system
+        u = step.state.u
+        top_u = float(np.mean(u[2 * sys_.top_nodes + 1]))
+        bot_u = float(np.mean(u[2 * sys_.bottom_nodes + 1]))
+        status = step.state.status[sys_.tangent_free]
+        slip = float(np.mean(status == 2)) if status.size else 0.0
+        r = step.reactions
+        loaded = r["top"] if self.direction == "down" else r["bottom"]
+        return FemStep(step.t, loaded, r["top"], r["bottom"], top_u, bot_u, slip,
+                       step.iterations, step.force_balance_error)
+
+    def velocity_ratio(self, before: FemStep, after: FemStep) -> float:
+        d_top = after.top_displacement - before.top_displacement
+        d_bot = after.bottom_displacement - before.bottom_displacement
+        loaded, far = (d_top, d_bot) if self.direction == "down" else (d_bot, d_top)
+        return far / loaded if loaded != 0 else 0.0
+
+    def advance(self, state, t_end: float, dt: float | None = None,
+                min_fraction: float = 1e-4):
+        """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError).
+
+        ``min_fraction`` of the span is the smallest increment before giving up
+        (bisection probes use a large one: a failure there is an answer).
+        """
+        from granucol.fem import LoadPath, iter_solve
+
+        span = t_end - state.t
+        # plastic steps with a changing contact set take 10-20 Newton iterations; grow the
+        # increment after any step that converged without a cut-back
+        path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
+                        dt_max=dt or span, easy_iterations=25, growth=2.0)
+        return list(iter_solve(self.problem, path, start=state, system=self.system))
+
+
+def _janssen_estimate(case) -> float:
+    column = janssen.column_from_case(case)
+    try:
+        value = column.mobilization_stress(case.loading.support, case.column.length,
+                                           case.loading.direction)
+    except InputError:
+        value = case.loading.support
+    return max(value, case.loading.support, 1e-6)
+
+
+def fem_mobilization(
+    case,
+    control: str = "displacement",
+    contact: str = "exact",
+    rough_platen: bool = False,
+    tolerance: float = 1e-4,
+    on_step=None,
+) -> FemMobilization:
+    """The FE mobilization test of Figs 6.16-6.17 for a case.
+
+    A column R x L on the frictional tube wall (exact Coulomb contact by
+    default) carries the constant support stress at the far end and is pushed
+    at the loaded end (``down``: top, Fig 6.16; ``up``: bottom with the
+    support as a weight on top, Fig 4.14, the unit weight switched on).
+
+    ``control = "displacement"``: a rigid platen drives the loaded end; the
+    column is mobilized when it moves as a rigid body, the far end as fast as
+    the loaded end (velocity ratio >= 0.995 over a probe increment). The
+    onset is bracketed by the adaptive loading and located by bisection on
+    the platen displacement to ``tolerance`` (relative); F_mob is the loaded
+    end reaction there. ``control = "force"``: the thesis's procedure, the
+    loaded-end stress is raised until no equilibrium exists, bracketed by
+    bisection between the last stress with and the first without a
+    converged solution. Both give the same force (tests).
+    """
+    import time
+
+    from granucol.errors import ConvergenceError
+    from granucol.fem.results import nodal_stress, wall_profile
+
+    start_time = time.perf_counter()
+    if not 0 < tolerance < 0.1:
+        raise InputError(f"must lie in (0, 0.1), got {tolerance:g}", field="--tolerance")
+    run = _MobilizationRun(case, control, contact, rough_platen)
+    sigma_j = _janssen_estimate(case)
+    E, nu = case.material.E, case.material.nu
+    M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    state = run.system.initial_state()
+    steps_out: list[FemStep] = []
+    newton = 0
+
+    def emit(step) -> FemStep:
+        nonlocal newton
+        rec = run.record(step)
+        newton += step.iterations
+        if on_step is not None:
+            on_step(rec)
+        return rec
+
+    if control == "displacement":
+        # first increments of about a tenth of the elastic estimate of the onset displacement
+        d_guess = sigma_j * case.column.length / M
+        dt = d_guess / 10
+        history = [(state, None)]
+        lo = hi = None
+        t = 0.0
+        while t < 0.5 * case.column.length:
+            try:
+                new_steps = run.advance(history[-1][0], t + dt, dt)
+            except ConvergenceError as exc:
+                raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
+            for s in new_steps:
+                rec = emit(s)
+                history.append((s.state, rec))
+                steps_out.append(rec)
+            t = history[-1][0].t
+            if len(history) >= 3 and history[-2][1] is not None:
+                ratio = run.velocity_ratio(history[-2][1], history[-1][1])
+                if ratio >= RIGID_RATIO:
+                    lo_index = len(history) - 3
+                    lo, hi = history[lo_index], history[-2]
+                    break
+            dt = min(dt * 1.5, 4 * d_guess)
+        if lo is None:
+            raise ConvergenceError("the column did not slide within a displacement of L / 2")
+        lo_state, hi_state = lo[0], hi[0]
+        a, b = lo_state.t, hi_state.t
+        probe = tolerance * b
+        best = hi
+        while (b - a) > tolerance * b:
+            mid = 0.5 * (a + b)
+            reached = run.advance(lo_state, mid)[-1]
+            probe_step = run.advance(reached.state, mid + probe)[-1]
+            r_mid, r_probe = run.record(reached), run.record(probe_step)
+            newton += reached.iterations + probe_step.iterations
+            if run.velocity_ratio(r_mid, r_probe) >= RIGID_RATIO:
+                b, best = mid, (reached.state, r_mid)
+            else:
+                a, lo_state = mid, reached.state
+        onset_state, onset = best
+        after = run.advance(onset_state, onset_state.t + probe)[-1]
+        rigid = run.velocity_ratio(onset, run.record(after))
+        bracket = (a, b)
+    else:
+        # force control (the thesis's procedure): start from the balanced state, loaded-end
+        # stress = support stress -/+ weight stress (no wall friction needed), and raise the
+        # loaded-end stress until no equilibrium exists
+        weight_stress = case.material.unit_weight * case.column.length
+        t0 = (max(case.loading.support - weight_stress, 0.0) if run.direction == "down"
+              else case.loading.support + weight_stress)
+        good = state
+        good.t = t0
+        a, b = t0, None
+        dt = max(sigma_j - t0, sigma_j) / 10
+        while b is None:
+            target = good.t + dt
+            try:
+                new_steps = run.advance(good, target, dt)
+            except ConvergenceError:
+                b = target
+                break
+            for s in new_steps:
+                steps_out.append(emit(s))
+                good = s.state
+            a = good.t
+            dt *= 1.5
+            if a > 1e3 * sigma_j:
+                raise ConvergenceError("no loss of equilibrium found (force control)")
+        while (b - a) > tolerance * b:
+            mid = 0.5 * (a + b)
+            try:
+                reached = run.advance(good, mid, min_fraction=0.25)
+            except ConvergenceError:
+                b = mid
+                continue
+            good, a = reached[-1].state, mid
+            newton += sum(s.iterations for s in reached)
+        onset_state = good
+        onset = None
+        rigid = float("nan")
+        bracket = (a, b)
+
+    # the onset state as a StepResult (for reactions, wall and stresses)
+    from granucol.fem.solver import StepResult
+
+    ev_g = run.system.evaluate(onset_state.u, onset_state, onset_state.t).g
+    reactions = run.system.reactions(ev_g, onset_state, onset_state.t)
+    step_at = StepResult(step=onset_state.step, t=onset_state.t, dt=0.0, state=onset_state,
+                         iterations=0, residuals=[], reactions=reactions,
+                         force_balance_error=reactions["force_balance_error"])
+    rec = run.record(step_at)
+    if onset is None or control == "force":
+        steps_out.append(rec)
+    force = rec.loaded_force
+    wall = wall_profile(run.system, step_at)
+    nodal = nodal_stress(run.system, onset_state.stress)
+    face = run.system.top_nodes if run.direction == "down" else run.system.bottom_nodes
+    surface = {"r": run.mesh.nodes[face, 0],
+               "sigma_z": -nodal[face, 1]}  # compression-positive
+    wall_out = {k: wall[k] for k in ("z", "sigma_r", "tau", "status", "slip", "u_z",
+                                     "normal_force", "friction_force")}
+    return FemMobilization(
+        control=control, direction=run.direction, sigma_load=force / run.area, force=force,
+        support=case.loading.support, length=case.column.length, radius=case.column.radius,
+        force_balance_error=reactions["force_balance_error"], onset=onset_state.t,
+        bracket=bracket, rigid_ratio=rigid, steps=steps_out, wall=wall_out,
+        loading_surface=surface, newton_iterations=newton,
+        seconds=time.perf_counter() - start_time,
+        material=getattr(run.material, "name", type(run.material).__name__),
+        mesh=(run.mesh.nr, run.mesh.nz),
+    )

@@ -47,7 +47,9 @@ def _fem(case: Case) -> dict[str, float]:
     if fem is None:
         raise InputError("the FEM mobilization is not available in this version", field="--method")
     result = fem(case)
-    return {"sigma_load": result["sigma_load"], "force": result["force"]}
+    return {"sigma_load": result.sigma_load, "force": result.force,
+            "force_balance_error": result.force_balance_error,
+            "newton_iterations": float(result.newton_iterations)}
 
 
 def _fourier_bessel(case: Case) -> dict[str, float]:

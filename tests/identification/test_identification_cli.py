@@ -74,6 +74,19 @@ def test_fit_all_writes_a_case_every_command_accepts(cli, cli_json, tmp_path):
     assert case.material.unit_weight == pytest.approx(data["weight_volume"]["unit_weight"],
                                                       rel=1e-5)
     assert case.column.radius == 37.5  # inherited from the base case
+    # case_keys + case_key_units read back as the case file's values (the density in g/cm^3
+    # becomes the unit weight in N/mm^3 only through its unit)
+    from granucol.units import to_internal
+
+    units = data["case_key_units"]
+    assert units["material.unit_weight"] == "g/cm^3"
+    weight = data["case_keys"]["material.unit_weight"]
+    assert to_internal(f"{weight} {units['material.unit_weight']}", "unit_weight") == (
+        pytest.approx(case.material.unit_weight, rel=1e-5)
+    )
+    assert to_internal(f"{data['case_keys']['material.E']} {units['material.E']}", "stress") == (
+        pytest.approx(case.material.E, rel=1e-5)
+    )
     assert (out / "fig4_12_mohr_circles.png").stat().st_size > 1000
     assert (out / "fit_all.json").exists()
     code, stdout, stderr = cli("case", "show", str(target), "--json")
@@ -118,6 +131,10 @@ GOOD_OEDOMETER = "axial_strain,axial_stress_MPa\n0,0\n0.01,0.05\n0.02,0.1\n0.019
             f"{i},1,{i / 10}\n" for i in range(8)), "--volume"),
         ("flowmeter", "# specimen_volume: 100 cm^3\ntime_s,flow_rate_mL_per_min,cell_pressure_MPa\n"
          + "".join(f"{i % 5},1,{i / 10}\n" for i in range(8)), "times must increase"),
+        ("flowmeter", "# specimen_volume: 100 cm^3\ntime_s,flow_rate_mL_per_min,cell_pressure_MPa\n"
+         + "".join(f"{10 * i},5,{i / 10}\n" for i in range(8)), "does not level off"),
+        ("failure", "cell_pressure_MPa,peak_axial_stress_MPa\n0.1,0.4\n0.2,0.8,7\n0.3,1.2\n",
+         "row 2 (line 3): 3 cells"),
         ("weight-volume", "mass_g,fill_depth_mm,tube_diameter_mm\n100,32.8,75\n",
          "particle_density_g_per_cm3"),
         ("weight-volume", "mass_g,fill_depth_mm,tube_diameter_mm,particle_density_g_per_cm3\n"

@@ -83,8 +83,11 @@ def test_weight_volume_thesis_numbers():
     assert r["solid_volume_cm3"] == pytest.approx(56, abs=0.5)  # "Vs = 56 cm^3"
     assert round(float(r["density_g_per_cm3"]), 2) == 0.69  # eq 2.30
     # exact values: eqs 2.24, 2.25 (the printed e = 1.56, n = 0.61 are rounded too early)
-    assert r["void_ratio"] == pytest.approx(1.6083, abs=1e-4)
-    assert r["porosity"] == pytest.approx(0.6166, abs=1e-4)
+    V = math.pi * 3.75**2 * 3.28  # cm^3, the fill cylinder
+    Vs = 100.0 / 1.8  # cm^3, the solids (eq 2.23)
+    assert r["void_ratio"] == pytest.approx((V - Vs) / Vs, rel=1e-12)  # eq 2.24: 1.6083
+    assert r["porosity"] == pytest.approx((V - Vs) / V, rel=1e-12)  # eq 2.25: 0.6166
+    assert r["density_g_per_cm3"] == pytest.approx(100.0 / V, rel=1e-12)  # eq 2.30
     # eq 2.26 holds between them
     n = float(r["porosity"])
     assert r["void_ratio"] == pytest.approx(n / (1 - n), rel=1e-12)

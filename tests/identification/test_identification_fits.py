@@ -185,3 +185,30 @@ def test_tables_reject_wrong_units(tmp_path):
     p.write_text("axial_strain,axial_stress_kPa\n0,1\n")
     with pytest.raises(InputError, match="axial_stress_kPa.*axial_stress_MPa"):
         read_table(p, [Column("axial_strain"), Column("axial_stress", "MPa")])
+
+
+@pytest.mark.parametrize("factor", [1e-6, 1e6])
+def test_fits_are_equivariant_under_a_change_of_stress_scale(factor):
+    """Dimensional consistency: all stresses (and forces) times f gives the same phi, mu, W
+    and moduli times f, D divided by f. Absolute tolerances inside a fit (least-squares
+    steps, cut-off singular values of a Vandermonde matrix) would break this at 1e-6."""
+    data = synthetic.generate(synthetic.SEED)
+    mc = failure.fit_mohr_coulomb(table(data["failure"]))
+    fr = friction.fit_friction(table(data["friction"]), synthetic.TUBE_RADIUS_MM)
+    oe = elastic.fit_oedometer(table(data["oedometer"]))
+    stress_cols = {"cell_pressure_MPa", "peak_axial_stress_MPa", "axial_stress_MPa",
+                   "sensor_radial_force_N", "critical_tube_weight_N"}
+
+    def scaled(name):
+        return table({k: (np.asarray(v) * factor if k in stress_cols else v)
+                      for k, v in data[name].items()})
+
+    mc_f = failure.fit_mohr_coulomb(scaled("failure"))
+    fr_f = friction.fit_friction(scaled("friction"), synthetic.TUBE_RADIUS_MM)
+    oe_f = elastic.fit_oedometer(scaled("oedometer"))
+    assert mc_f.phi_deg.value == pytest.approx(mc.phi_deg.value, rel=1e-6)
+    assert mc_f.phi_deg.stderr == pytest.approx(mc.phi_deg.stderr, rel=1e-4)
+    assert mc_f.cohesion.stderr == pytest.approx(factor * mc.cohesion.stderr, rel=1e-4)
+    assert fr_f.mu.value == pytest.approx(fr.mu.value, rel=1e-9)
+    assert fr_f.mu.stderr == pytest.approx(fr.mu.stderr, rel=1e-6)
+    assert oe_f.modulus.value == pytest.approx(factor * oe.modulus.value, rel=1e-9)

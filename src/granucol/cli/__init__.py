@@ -26,9 +26,11 @@ app = typer.Typer(
 # command modules register themselves on ``app``
 from granucol.cli import cases as _cases  # noqa: E402,F401
 from granucol.cli import constitutive as _constitutive  # noqa: E402,F401
+from granucol.cli import fem as _fem  # noqa: E402,F401
 from granucol.cli import fit as _fit  # noqa: E402,F401
 from granucol.cli import fourier_bessel as _fourier_bessel  # noqa: E402,F401
 from granucol.cli import janssen as _janssen  # noqa: E402,F401
+from granucol.cli import mobilize as _mobilize  # noqa: E402,F401
 from granucol.cli import report as _report  # noqa: E402,F401
 from granucol.cli import study as _study  # noqa: E402,F401
 

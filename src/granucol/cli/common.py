@@ -91,6 +91,12 @@ class Outputs:
         self.written.append(path)
 
 
+def print_written(outputs: Outputs) -> None:
+    """Tell people which files ``--out`` received."""
+    if outputs.written:
+        console().print("wrote: " + ", ".join(str(p) for p in outputs.written))
+
+
 def console():
     from rich.console import Console
 

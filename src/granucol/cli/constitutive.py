@@ -126,8 +126,11 @@ def _finish(
             columns["X_MPa"] = result.X
         outputs.write(f"point_{command}.csv", lambda p: write_csv(p, columns))
         outputs.write(f"point_{command}.json", lambda p: write_json(p, payload))
+        import matplotlib.pyplot as plt
+
         for name, fig in figs.items():
             outputs.write(name, lambda p, fig=fig: save_figure(p, fig))
+            plt.close(fig)
 
     def render() -> None:
         con = console()

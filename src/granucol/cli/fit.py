@@ -53,9 +53,17 @@ def _finish(
 ) -> None:
     """Write JSON and figures (last), then print."""
     if outputs.enabled:
+        # every figure is drawn before the first file is written: a plotting error leaves
+        # no partial output (the plot functions select the Agg backend)
+        drawn = {name: make() for name, make in figures.items()}
         outputs.write(f"{stem}.json", lambda p: write_json(p, payload))
-        for name, make in figures.items():
-            outputs.write(name, lambda p, make=make: save_figure(p, make()))
+        for name, fig in drawn.items():
+            outputs.write(name, lambda p, fig=fig: save_figure(p, fig))
+        if drawn:
+            import matplotlib.pyplot as plt
+
+            for fig in drawn.values():
+                plt.close(fig)
         payload = {**payload, "written": [str(p) for p in outputs.written]}
 
     def render() -> None:
@@ -377,7 +385,9 @@ def fit_all_command(
     figures = {fname: (lambda make=make, fit=lab.fits[name]: make(fit))
                for name, makers in figure_makers.items() if name in lab.fits
                for fname, make in makers.items()}
-    lines = [f"{key} = {value:.6g}" if isinstance(value, float) else f"{key} = {value}"
+    units = payload.get("case_key_units", {})
+    lines = [(f"{key} = {value:.6g}" if isinstance(value, float) else f"{key} = {value}")
+             + (f" {units[key]}" if units.get(key) else "")
              for key, value in payload["case_keys"].items()]
     lines.insert(0, f"fitted {', '.join(lab.fits)} from {folder}")
     if lab.cap_calibration is not None:

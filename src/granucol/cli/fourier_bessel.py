@@ -133,7 +133,7 @@ def _write_outputs(
     fields.attrs["method"] = result.method
     other = "profile" if result.method == "regression" else "regression"
     alt = fb.improve(problem, max(n_iter, 2), z=z, method=other)
-    main = fb.improve(problem, max(n_iter, 2), z=z, method=result.method)
+    main = result if n_iter >= 2 else fb.improve(problem, 2, z=z, method=result.method)
     convergence = {
         f"{m.method}, max": [it.error(problem.mu)["max"] for it in m.iterations]
         for m in (main, alt)

@@ -129,7 +129,7 @@ def run_path(
 ) -> PointResult:
     """Drive one material point along ``segments`` (mixed control, Newton on stress comps).
 
-    Convergence: ``|sigma_S - target_S| <= tol * max(|target|, |sigma|, 1e-3 E)`` where S are
+    Convergence: ``|sigma_S - target_S| <= tol * max(|target|, |sigma|, 1e-6 E)`` where S are
     the stress-controlled components (or a residual below ``STAGNATION`` times that scale that
     stops decreasing after 5 iterations). Raises :class:`ConvergenceError` if Newton fails.
     ``stop(stress, state)`` ends the run early when it returns True. ``tol`` defaults to the
@@ -161,7 +161,7 @@ def run_path(
             de = np.zeros(ncomp)
             de[e_idx] = e_goal[e_idx] - strain[e_idx]
             de[s_idx] = guess[s_idx]
-            scale = max(float(np.abs(s_goal).max()), float(np.abs(stress).max()), 1e-3 * e_scale)
+            scale = max(float(np.abs(s_goal).max()), float(np.abs(stress).max()), 1e-6 * e_scale)
             for it in range(1, maxit + 1):
                 new_s, new_state, tangent = material.update(stress[None], state[None], de[None])
                 r = new_s[0, s_idx] - s_goal[s_idx]

@@ -19,6 +19,19 @@ from granucol.constitutive.base import (
 )
 
 
+def poisson_from_young_constrained(E: float, M: float) -> float:
+    """nu from E and the constrained modulus M: eq 4.6 inverted, the root in [0, 1/2).
+
+    ``M (1 + nu)(1 - 2 nu) = E (1 - nu)`` is ``2 M nu^2 + d nu - d = 0`` with ``d = M - E``;
+    M >= E for every nu in [0, 1/2) (M/E = 1 at nu = 0), and for M > E the roots have
+    opposite signs: the non-negative one is returned. Needs ``M >= E > 0``.
+    """
+    if not (E > 0 and M >= E):
+        raise ValueError(f"need M >= E > 0, got M={M}, E={E}")
+    d = M - E
+    return float((-d + np.sqrt(d * d + 8.0 * M * d)) / (4.0 * M))
+
+
 @dataclass(frozen=True)
 class ElasticParameters:
     """E (MPa) and nu with the derived moduli K, G, M, lambda."""
@@ -82,10 +95,7 @@ class LinearElastic(Material):
         """From M and E (section 4.2: nu from E and M), the root of M(nu) = M in (0, 1/2)."""
         if not M > E > 0:
             raise ValueError(f"need M > E > 0, got M={M}, E={E}")
-        # M (1+nu)(1-2nu) = E (1-nu)  ->  2M nu^2 + (M - E) nu + (E - M) = 0
-        a, b, c = 2.0 * M, M - E, E - M
-        nu = (-b + np.sqrt(b * b - 4.0 * a * c)) / (2.0 * a)
-        return cls(E, float(nu))
+        return cls(E, poisson_from_young_constrained(E, M))
 
     # moduli ----------------------------------------------------------------------
     @property

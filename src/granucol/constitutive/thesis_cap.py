@@ -104,11 +104,16 @@ class ThesisCap(DruckerPragerCap):
             dil = np.where(apex, (xi1 - xi_tr[c]) / (3.0 * K), dil)
             reg = np.where(apex, REGIME_APEX, REGIME_CONE)
             Ln = L_n[c]
-            slope = p.dL / p.dkappa(X[c])  # dL/dkappa, linearized at the sub-step start
+            # dL/dkappa linearized at the sub-step start, kept as its inverse dkappa/dL: the
+            # hardening saturates (dkappa -> 0 for large X) without an overflow or a NaN
+            inv_slope = p.dkappa(X[c]) / p.dL
             moving = Ln > 0.0
-            L1 = np.where(moving, np.maximum(Ln - slope * dil, 0.0), 0.0)
+            with np.errstate(divide="ignore"):
+                drop = np.where(inv_slope > 0.0, dil / inv_slope, np.inf)
+            L1 = np.where(moving, np.maximum(Ln - drop, 0.0), 0.0)
             beyond = moving & (xi1 > L1)
-            xc = (slope * xi_tr[c] + 3.0 * K * Ln) / (3.0 * K + slope)  # corner, linearized
+            # corner, linearized: (slope xi_tr + 3K Ln) / (3K + slope)
+            xc = (xi_tr[c] + 3.0 * K * Ln * inv_slope) / (1.0 + 3.0 * K * inv_slope)
             xi1 = np.where(beyond, xc, xi1)
             L1 = np.where(beyond, np.maximum(xc, 0.0), L1)
             at_origin = ~moving & (xi1 > 0.0)  # cap at the origin: stay inside it
@@ -245,9 +250,13 @@ class ThesisCap(DruckerPragerCap):
             j2 = t[cap] ** 2
             dg_dX = -2.0 * (xi[cap] - L) * dL - 2.0 * (Xc - L) * (1.0 - dL)
             # d kappa = -3 ah dlambda (compaction), dX = d kappa / kappa'(X)
-            H = 9.0 * K * ah**2 + 4.0 * G * R2 * R2 * j2 + dg_dX * 3.0 * ah / p.dkappa(Xc)
-            H = np.where(np.abs(H) > 0, H, 1.0)
-            D[cap] -= h[:, :, None] * h[:, None, :] / H[:, None, None]
+            # H = 9K ah^2 + 4G R^4 J2 + 3 dg/dX ah / kappa'(X), formed as kappa' / (H kappa')
+            # so that saturated hardening (kappa' -> 0 for large X) gives 1/H -> 0, the
+            # elastic tangent, without an overflow
+            kp = p.dkappa(Xc)
+            den = (9.0 * K * ah**2 + 4.0 * G * R2 * R2 * j2) * kp + dg_dX * 3.0 * ah
+            inv_H = np.where(den != 0, kp / np.where(den != 0, den, 1.0), 0.0)
+            D[cap] -= h[:, :, None] * h[:, None, :] * inv_H[:, None, None]
         D[regime == REGIME_APEX] = 0.0
         return D
 

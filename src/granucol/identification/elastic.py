@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from granucol.constitutive.elastic import ElasticParameters, poisson_from_young_constrained
 from granucol.errors import InputError
 from granucol.identification.stats import Estimate, mean_estimate
 from granucol.identification.tables import Column, Table, read_table
@@ -205,8 +206,8 @@ def load_triaxial(path: str | Path, reversal: float = 0.1) -> ModulusFit:
 
 
 def constrained_modulus(E: float, nu: float) -> float:
-    """Eq 4.6: M = E (1 - nu) / ((1 + nu)(1 - 2 nu))."""
-    return E * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+    """Eq 4.6: M = E (1 - nu) / ((1 + nu)(1 - 2 nu)) (:class:`ElasticParameters`)."""
+    return ElasticParameters(E, nu).M
 
 
 def poisson_from_E_M(E: float, M: float) -> float:
@@ -223,8 +224,7 @@ def poisson_from_E_M(E: float, M: float) -> float:
         raise InputError(
             f"M = {M:g} MPa < E = {E:g} MPa: no Poisson's ratio satisfies eq 4.6 (M >= E always)"
         )
-    d = M - E
-    return (-d + math.sqrt(d * d + 8.0 * M * d)) / (4.0 * M)
+    return poisson_from_young_constrained(E, M)
 
 
 def poisson_estimate(E: Estimate, M: Estimate) -> Estimate:

@@ -111,7 +111,10 @@ def fit_mohr_coulomb(table: Table, matching: str = "outer") -> MohrCoulombFit:
             f"too few points: {s3.size} tests at {np.unique(s3).size} cell pressures; the "
             "envelope needs at least 3 tests at 2 or more cell pressures"
         )
-    p, q = 0.5 * (s1 + s3), 0.5 * (s1 - s3)
+    # fitted in units of the largest deviator, so that the result does not depend on the
+    # stress scale of the file (least_squares' tolerances and x_scale are absolute)
+    unit = float(0.5 * np.max(s1 - s3))
+    p, q = 0.5 * (s1 + s3) / unit, 0.5 * (s1 - s3) / unit
 
     def residuals(x: np.ndarray) -> np.ndarray:
         phi, c = x
@@ -122,11 +125,12 @@ def fit_mohr_coulomb(table: Table, matching: str = "outer") -> MohrCoulombFit:
     x0 = np.array([phi0, max(a / math.cos(phi0), 0.0)])
     sol = least_squares(residuals, x0, bounds=([0.0, 0.0], [math.radians(89.0), np.inf]))
     cov_rad = covariance_from_jacobian(sol.jac, sol.fun)
-    scale = np.diag([180.0 / math.pi, 1.0])
+    scale = np.diag([180.0 / math.pi, unit])
     cov = scale @ cov_rad @ scale
     phi_deg, c = math.degrees(sol.x[0]), float(sol.x[1])
     if c < 1e-9 * float(q.max()):
         c = 0.0  # on its bound (least_squares stops a hair inside)
+    c *= unit
     dof = s3.size - 2
     phi_est = Estimate.normal(phi_deg, math.sqrt(cov[0, 0]), "covariance", dof=dof)
     c_est = Estimate.normal(c, math.sqrt(cov[1, 1]), "covariance", dof=dof, lower=0.0)

@@ -70,13 +70,22 @@ def _vander(x: np.ndarray, p: int) -> np.ndarray:
 
 
 def polyfit(x: np.ndarray, y: np.ndarray, degree: int = 2) -> PolyFit:
-    """Ordinary least squares with covariance s^2 (V^T V)^-1."""
-    v = _vander(np.asarray(x, dtype=float), degree + 1)
-    coef, *_ = np.linalg.lstsq(v, y, rcond=None)
-    resid = y - v @ coef
+    """Ordinary least squares with covariance s^2 (V^T V)^-1.
+
+    Solved in the scaled variable u = x / max|x| (the Vandermonde columns of x in MPa
+    differ by orders of magnitude for small stresses, and lstsq / pinv cut small singular
+    values), then transformed back to the coefficients of x.
+    """
+    x = np.asarray(x, dtype=float)
+    unit = float(np.max(np.abs(x))) or 1.0
+    v = _vander(x / unit, degree + 1)
+    coef_u, *_ = np.linalg.lstsq(v, y, rcond=None)
+    resid = y - v @ coef_u
     dof = max(len(y) - (degree + 1), 1)
     s2 = float(resid @ resid) / dof
-    return PolyFit(coef, s2 * np.linalg.pinv(v.T @ v), dof)
+    back = unit ** -np.arange(degree + 1.0)  # a_k = b_k / unit^k
+    cov_u = s2 * np.linalg.pinv(v.T @ v)
+    return PolyFit(coef_u * back, cov_u * np.outer(back, back), dof)
 
 
 @dataclass(frozen=True)

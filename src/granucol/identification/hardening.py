@@ -55,6 +55,9 @@ COLUMNS = (
 )
 ML_PER_MIN_TO_MM3_PER_S = 1000.0 / 60.0
 MIN_POINTS = 6
+#: least D (p_max - p_0) for which W and D of eq 4.14 are separately identifiable (the curve
+#: must bend: 0.1 is a 5 % departure from the straight line at p_max; the thesis has 2.9)
+MIN_SATURATION = 0.1
 
 
 def hardening_law(p: np.ndarray | float, W: float, D: float) -> np.ndarray:
@@ -160,6 +163,13 @@ def fit_flowmeter(
     x0 = _initial_guess(p, eps)
     sol = _fit_W_D(p, eps, x0)
     W, D = (float(v) for v in sol.x)
+    if D * float(p[-1] - p[0]) < MIN_SATURATION:
+        # eps_v^p ~ W D (p - p0): only the product W D is determined, not W and D apart
+        raise table.error(
+            f"the plastic volumetric strain does not level off up to {p[-1]:g} MPa "
+            f"(D (p_max - p_0) = {D * float(p[-1] - p[0]):.3g} < {MIN_SATURATION:g}): "
+            "W and D of eq 4.14 cannot be told apart; load to a higher cell pressure"
+        )
 
     # residual bootstrap on the flow readings: residuals about a smooth curve, relative to
     # the reading (the meter's error is a fraction of the reading), floored at 5 % of the peak

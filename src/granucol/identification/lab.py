@@ -96,7 +96,11 @@ class LabFit:
             d["cap_comparison"] = self.cap_comparison
         d["cap_from"] = self.cap_from
         d["files"] = {name: str(self.folder / FILES[name]) for name in self.fits}
-        d["case_keys"] = {k: v[0] for k, v in self.case_values().items()}
+        values = self.case_values()
+        d["case_keys"] = {k: v[0] for k, v in values.items()}
+        # the unit of each case_keys value as written to the case file ("" = dimensionless);
+        # material.unit_weight is a density in g/cm^3 there (times g on loading)
+        d["case_key_units"] = {k: v[1] for k, v in values.items()}
         return d
 
 

@@ -139,6 +139,13 @@ def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1) -
     lines = np.empty(len(rows), dtype=int)
     for i, (lineno, row) in enumerate(rows):
         lines[i] = lineno
+        if len(row) > len(header) and any(cell.strip() for cell in row[len(header):]):
+            # more cells than headers: the row is misaligned, its values would be misread
+            raise InputError(
+                f"row {i + 1} (line {lineno}): {len(row)} cells, but the header on line "
+                f"{header_line} has {len(header)}",
+                field=name,
+            )
         for h, j in index.items():
             where = f"row {i + 1} (line {lineno}), column '{h}'"
             if j >= len(row) or not row[j].strip():

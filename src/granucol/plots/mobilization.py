@@ -53,3 +53,82 @@ def curves(x, lines: dict, xlabel: str, ylabel: str, title: str = "", markers=No
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def fem_figures(case, result) -> dict:
+    """Figs 6.18 (loading surface), 6.19 (wall shear), 4.16 (load-displacement) of a FEM run."""
+    from granucol import janssen
+
+    column = janssen.column_from_case(case)
+    direction = case.loading.direction
+    sigma_j = column.mobilization_stress(case.loading.support, case.column.length, direction)
+    figures = {}
+
+    fig, ax = _figure()
+    surface = result.loading_surface
+    order = np.argsort(surface["r"])
+    ax.plot(np.asarray(surface["r"])[order], np.asarray(surface["sigma_z"])[order], "-",
+            label=f"FEM ({result.material}), mean {result.sigma_load:.4g} MPa")
+    ax.axhline(sigma_j, color="k", ls="--", label=f"Janssen {sigma_j:.4g} MPa")
+    ax.set_xlabel("r [mm]")
+    ax.set_ylabel(r"$\sigma_z$ at the loaded end [MPa]")
+    ax.set_title("Fig 6.18: axial stress over the loading surface at mobilization")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    figures["fig6_18_loading_surface.png"] = fig
+
+    fig, ax = _figure()
+    wall = result.wall
+    z = np.asarray(wall["z"])
+    ax.plot(np.asarray(wall["tau"]), z, label="FEM wall shear")
+    zz = np.linspace(0.0, case.column.length, 200)
+    profile = column.mobilization_profile(zz, case.loading.support, case.column.length,
+                                          direction)
+    ax.plot(column.mu * column.K * profile, zz, "k--", label="Janssen")
+    ax.invert_yaxis()
+    ax.set_xlabel(r"wall shear $\tau_w$ [MPa]")
+    ax.set_ylabel("depth z [mm]")
+    ax.set_title("Fig 6.19: wall shear along the depth at mobilization")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    figures["fig6_19_wall_shear.png"] = fig
+
+    fig, ax = _figure()
+    curve = result.curve()
+    force = np.asarray(curve["loading_force"])
+    ax.plot(np.abs(curve["top_displacement"]), force, "-o", ms=3, label="top displacement")
+    ax.plot(np.abs(curve["bottom_displacement"]), force, "-s", ms=3,
+            label="bottom displacement")
+    ax.axhline(result.force, color="r", ls=":", label=f"F_mob = {result.force:.4g} N")
+    ax.axhline(sigma_j * column.area, color="k", ls="--", label="Janssen F_mob")
+    ax.set_xlabel("|displacement| [mm]")
+    ax.set_ylabel("loading force [N]")
+    ax.set_title("Fig 4.16: load-displacement at the top and the bottom")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    figures["fig4_16_load_displacement.png"] = fig
+    return figures
+
+
+def study_lines(ds, key: str, grid: dict):
+    """sigma_load against one varied key (Figs 6.20 / 6.21), one line per other combination."""
+    fig, ax = _figure()
+    others = [k for k in grid if k != key]
+    x = ds[key].values
+    labels = [", ".join(f"{k} = {ds[k].values[i]:g}" for k in others) for i in range(x.size)]
+    for label in dict.fromkeys(labels):
+        pick = np.array([lab == label for lab in labels])
+        order = np.argsort(x[pick])
+        ax.plot(x[pick][order], ds["sigma_load"].values[pick][order], "o-",
+                label=f"{ds.attrs.get('method', '')} {label}".strip())
+        if "sigma_load_janssen" in ds:
+            ax.plot(x[pick][order], ds["sigma_load_janssen"].values[pick][order], "k--",
+                    lw=0.8)
+    ax.plot([], [], "k--", lw=0.8, label="Janssen")
+    if key == "column.length":
+        ax.set_yscale("log")
+    ax.set_xlabel(f"{key} [{ds[key].attrs.get('units', '')}]")
+    ax.set_ylabel(r"$\sigma_z^{load}$ [MPa]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig

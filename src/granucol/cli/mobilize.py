@@ -1,0 +1,324 @@
+"""``granucol mobilize``: the mobilization force by Janssen and by FEM, studies and fits."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from granucol import janssen, mobilization
+from granucol.cli import app
+from granucol.cli.common import (
+    CaseOption,
+    JsonOption,
+    OutOption,
+    Outputs,
+    SetOption,
+    console,
+    emit,
+    print_written,
+    progress,
+    quantity_option,
+    resolve_case,
+)
+from granucol.errors import InputError
+from granucol.io import save_figure, write_csv, write_json, write_netcdf
+
+mobilize_app = typer.Typer(
+    help="The mobilization force of a column held by wall friction.",
+    invoke_without_command=True,
+)
+app.add_typer(mobilize_app, name="mobilize")
+
+METHODS = ("janssen", "fem", "both", "fourier-bessel")
+ControlOption = Annotated[
+    str, typer.Option("--control", help="FEM: displacement (platen) or force (bisection).")
+]
+ContactOption = Annotated[str, typer.Option("--contact", help="FEM wall contact: exact|penalty.")]
+ToleranceOption = Annotated[
+    float, typer.Option("--tolerance", help="FEM: relative width of the onset bracket.")
+]
+
+
+def _range(text: str | None, name: str, dimension: str) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    parts = [p for p in text.split(",") if p.strip()]
+    if len(parts) != 2:
+        raise InputError(f"expected LOW,HIGH, got {text!r}", field=name)
+    values = tuple(quantity_option(p, dimension, name) for p in parts)
+    return (float(values[0]), float(values[1]))  # type: ignore[arg-type]
+
+
+def janssen_studies(c, supports=None, lengths=None):
+    """Janssen lines of Figs 6.20 (vs support) and 6.21 (vs length)."""
+    column = janssen.column_from_case(c)
+    supports = np.linspace(0.0, max(0.012, 1.2 * c.loading.support), 13) if supports is None \
+        else np.asarray(supports)
+    lengths = np.linspace(0.0, max(225.0, c.column.length), 46) if lengths is None \
+        else np.asarray(lengths)
+    vs_support = np.array([column.mobilization_stress(s, c.column.length, c.loading.direction)
+                           for s in supports])
+    vs_length = np.array([column.mobilization_stress(c.loading.support, L, c.loading.direction)
+                          for L in lengths])
+    return supports, vs_support, lengths, vs_length
+
+
+def _check_fem_options(control: str, contact: str, tolerance: float) -> None:
+    if control not in ("displacement", "force"):
+        raise InputError(f"must be displacement or force, got {control!r}", field="--control")
+    if contact not in ("exact", "penalty"):
+        raise InputError(f"must be exact or penalty, got {contact!r}", field="--contact")
+    if not 0 < tolerance < 0.1:
+        raise InputError(f"must lie in (0, 0.1), got {tolerance:g}", field="--tolerance")
+
+
+def run_fem(c, control: str, contact: str, tolerance: float, as_json: bool):
+    with progress(disable=as_json) as bar:
+        task = bar.add_task("FEM mobilization", total=None)
+
+        def on_step(step) -> None:
+            bar.update(task, advance=1,
+                       description=f"FEM mobilization: F = {step.loaded_force:.4g} N, "
+                                   f"slip {100 * step.slip_fraction:.0f} %")
+
+        return mobilization.fem_mobilization(c, control=control, contact=contact,
+                                             tolerance=tolerance, on_step=on_step)
+
+
+@mobilize_app.callback()
+def mobilize_command(
+    ctx: typer.Context,
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    method: Annotated[
+        str, typer.Option("--method", help="janssen | fem | both | fourier-bessel")
+    ] = "both",
+    control: ControlOption = "displacement",
+    contact: ContactOption = "exact",
+    tolerance: ToleranceOption = 1e-4,
+    mu_range: Annotated[
+        str | None, typer.Option("--mu-range", help="LOW,HIGH wall friction for bounds.")
+    ] = None,
+    k_range: Annotated[
+        str | None, typer.Option("--k-range", help="LOW,HIGH lateral stress ratio for bounds.")
+    ] = None,
+    phi_range: Annotated[
+        str | None, typer.Option("--phi-range", help="LOW,HIGH friction angle (with a K rule).")
+    ] = None,
+) -> None:
+    """Mobilization stress and force: Janssen (eq 6.7 generalized) and FEM (Figs 6.16-6.21)."""
+    if ctx.invoked_subcommand is not None:
+        return
+    c = resolve_case(case, set_)
+    outputs = Outputs(out)
+    if method not in METHODS:
+        raise InputError(f"must be one of {', '.join(METHODS)}, got {method!r}",
+                         field="--method")
+    _check_fem_options(control, contact, tolerance)
+    results: dict = {}
+    if method in ("janssen", "both"):
+        results["janssen"] = mobilization.janssen_mobilization(
+            c,
+            mu_range=_range(mu_range, "--mu-range", "dimensionless"),
+            k_range=_range(k_range, "--k-range", "dimensionless"),
+            phi_range=_range(phi_range, "--phi-range", "angle"),
+        )
+    if method == "fourier-bessel":
+        results["fourier-bessel"] = mobilization.fourier_bessel_mobilization(c)
+    fem_result = None
+    if method in ("fem", "both"):
+        fem_result = run_fem(c, control, contact, tolerance, as_json)
+        results["fem"] = fem_result.to_dict()
+    payload = results if method == "both" else next(iter(results.values()))
+
+    if outputs.enabled:
+        _write_outputs(outputs, c, results, fem_result)
+
+    def render() -> None:
+        con = console()
+        con.print(f"Mobilization of '{c.name}' (pushed {c.loading.direction}): "
+                  f"L = {c.column.length:g} mm, R = {c.column.radius:g} mm, "
+                  f"support {c.loading.support:g} MPa")
+        for name, r in results.items():
+            extra = ""
+            if name == "fem":
+                extra = (f"  [{r['material']}, mesh {r['mesh'][0]} x {r['mesh'][1]}, "
+                         f"{r['control']} control, force balance {r['force_balance_error']:.1e},"
+                         f" {r['steps']} steps, {r['newton_iterations']} Newton iterations, "
+                         f"{r['seconds']:.1f} s]")
+            con.print(f"  {name:>14}: sigma_load = {r['sigma_load']:.6g} MPa, "
+                      f"F_mob = {r['force']:.6g} N{extra}")
+            if "bounds" in r:
+                b = r["bounds"]
+                con.print(f"  {'bounds':>14}: {b['sigma_load_min']:.6g} .. "
+                          f"{b['sigma_load_max']:.6g} MPa ({b['force_min']:.6g} .. "
+                          f"{b['force_max']:.6g} N)")
+        print_written(outputs)
+
+    emit(payload, as_json, render)
+
+
+def _write_outputs(outputs: Outputs, c, results: dict, fem_result) -> None:
+    from granucol.plots import janssen as jplots
+    from granucol.plots import mobilization as mplots
+
+    figures = {}
+    supports, vs_support, lengths, vs_length = janssen_studies(c)
+    figures["fig6_20_mobilization_vs_support.png"] = jplots.mobilization_lines(
+        supports, vs_support, "bottom support stress [MPa]",
+        f"Mobilization stress, L = {c.column.length:g} mm")
+    figures["fig6_21_mobilization_vs_length.png"] = jplots.mobilization_lines(
+        lengths, vs_length, "column length L [mm]",
+        f"Mobilization stress, support {c.loading.support:g} MPa")
+    figures["fig2_9_janssen_stresses.png"] = jplots.stress_profile(janssen.profile(c))
+    if fem_result is not None:
+        figures.update(mplots.fem_figures(c, fem_result))
+    outputs.write("mobilization.json", lambda p: write_json(p, results))
+    outputs.write("mobilization_vs_support.csv", lambda p: write_csv(
+        p, {"support_MPa": supports, "sigma_load_janssen_MPa": vs_support}))
+    outputs.write("mobilization_vs_length.csv", lambda p: write_csv(
+        p, {"length_mm": lengths, "sigma_load_janssen_MPa": vs_length}))
+    if fem_result is not None:
+        curve = fem_result.curve()
+        outputs.write("mobilization_fem_curve.csv", lambda p: write_csv(p, {
+            "top_displacement_mm": curve["top_displacement"],
+            "bottom_displacement_mm": curve["bottom_displacement"],
+            "top_force_N": curve["top_force"], "bottom_force_N": curve["bottom_force"],
+            "loading_force_N": curve["loading_force"]}))
+    for name, figure in figures.items():
+        outputs.write(name, lambda p, f=figure: save_figure(p, f))
+
+
+@mobilize_app.command("study")
+def mobilize_study_command(
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    vary: Annotated[
+        list[str] | None,
+        typer.Option("--vary", help="key=v1,v2,... (repeatable; the grid is the product)."),
+    ] = None,
+    method: Annotated[str, typer.Option("--method", help="fem | janssen")] = "fem",
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address or 'inline'.")
+    ] = None,
+    workers: Annotated[int | None, typer.Option("--workers", help="LocalCluster workers.")] = None,
+) -> None:
+    """Mobilization over a grid of case keys (Figs 6.20, 6.21), FEM with the Janssen lines."""
+    from granucol import studies
+
+    c = resolve_case(case, set_)
+    studies.method_function(method)
+    if method not in ("fem", "janssen"):
+        raise InputError(f"must be fem or janssen, got {method!r}", field="--method")
+    grid = studies.parse_vary(vary or ["loading.support=0.002,0.006,0.010"])
+    for key, values in grid.items():
+        for v in values:
+            c.with_overrides({key: v})
+    folder = out or Path("granucol-mobilization-study")
+    Outputs(folder)  # validates the folder
+    samples = studies.sweep_samples(grid, seed=c.uncertainty.seed)
+    with progress(disable=as_json) as bar:
+        task = bar.add_task(f"mobilization study ({method})", total=len(samples))
+        result = studies.run_study(
+            "sweep", method, c, samples, store=folder / f"samples-mobilize-{method}",
+            scheduler=scheduler, workers=workers, seed=c.uncertainty.seed,
+            extra={"vary": grid},
+            on_progress=lambda done, total: bar.update(task, completed=done))
+    janssen_rows = []
+    for s in samples:
+        try:
+            janssen_rows.append(
+                mobilization.janssen_mobilization(c.with_overrides(s.overrides))["sigma_load"])
+        except InputError:
+            janssen_rows.append(math.nan)
+    ds = result.to_dataset()
+    ds["sigma_load_janssen"] = ("sample", np.asarray(janssen_rows, dtype=float),
+                                {"units": "MPa"})
+    dataset_path = folder / f"mobilization_study_{method}.nc"
+    write_netcdf(dataset_path, ds)
+    from granucol.plots import mobilization as mplots
+
+    for key in grid:
+        figure = mplots.study_lines(ds, key, grid)
+        save_figure(folder / f"mobilization_study_{key.replace('.', '_')}.png", figure)
+    rows = result.rows()
+    for row, j in zip(rows, janssen_rows, strict=True):
+        row["sigma_load_janssen"] = j if math.isfinite(j) else None
+    payload = {"results": rows, "dataset": str(dataset_path)}
+
+    def render() -> None:
+        con = console()
+        keys = list(grid)
+        con.print(f"mobilization study ({method}) of '{c.name}': {len(rows)} samples")
+        for row in rows:
+            values = ", ".join(f"{k} = {row[k]:g}" for k in keys)
+            fem_value = row.get("sigma_load")
+            con.print(f"  {values}: sigma_load = "
+                      f"{fem_value if fem_value is None else format(fem_value, '.5g')} MPa "
+                      f"(Janssen {row['sigma_load_janssen']:.5g})")
+        con.print(f"  dataset: {dataset_path}")
+
+    emit(payload, as_json, render)
+
+
+@mobilize_app.command("fit")
+def mobilize_fit_command(
+    measurements: Annotated[Path, typer.Argument(help="CSV of measured mobilization tests.")],
+    case: CaseOption = "alumina-pmma",
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    fit_support: Annotated[
+        bool | None,
+        typer.Option("--fit-support/--known-support",
+                     help="Fit one common support stress (default: only when the file has none)."),
+    ] = None,
+) -> None:
+    """Fit the effective mu K (and support) to measured mobilization stresses."""
+    c = resolve_case(case, set_)
+    outputs = Outputs(out)
+    data = mobilization.read_measurements(measurements, c.column.radius)
+    fit = mobilization.fit_measurements(c, data, fit_support)
+    payload = {"file": str(measurements), "direction": c.loading.direction, **fit.to_dict(),
+               "case_mu_K": c.wall.mu * janssen.column_from_case(c).K}
+    if outputs.enabled:
+        from granucol.plots import mobilization as mplots
+
+        lengths = np.linspace(0.0, 1.1 * float(data.length.max()), 100)
+        column = janssen.column_from_case(c)
+        support = fit.support.value if fit.support is not None else float(
+            np.median(data.support))
+        case_curve = [column.mobilization_stress(support, x, c.loading.direction)
+                      for x in lengths]
+        fitted = janssen.JanssenColumn(c.column.radius, fit.mu_K.value, 1.0,
+                                       c.material.unit_weight)
+        fit_curve = [fitted.mobilization_stress(support, x, c.loading.direction)
+                     for x in lengths]
+        figure = mplots.measurements_vs_length(data, fit, case_curve, fit_curve, lengths,
+                                               support)
+        outputs.write("mobilization_fit.json", lambda p: write_json(p, payload))
+        outputs.write("mobilization_fit.png", lambda p: save_figure(p, figure))
+
+    def render() -> None:
+        con = console()
+        e = fit.mu_K
+        con.print(f"{fit.n} tests from {measurements}: effective mu K = {e.value:.4f} "
+                  f"(95 % CI {e.ci95[0]:.4f} .. {e.ci95[1]:.4f}); case mu K = "
+                  f"{payload['case_mu_K']:.4f}")
+        if fit.support is not None:
+            s = fit.support
+            con.print(f"  support stress {s.value:.4g} MPa (95 % CI {s.ci95[0]:.4g} .. "
+                      f"{s.ci95[1]:.4g})")
+        con.print(f"  measured / case prediction = {fit.ratio_to_case:.3g}; log-residual std "
+                  f"{fit.log_residual_std:.3g}")
+        print_written(outputs)
+
+    emit(payload, as_json, render)

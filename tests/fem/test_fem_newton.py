@@ -1,0 +1,127 @@
+"""Newton-Raphson: quadratic convergence on a cap-model step, cut-back, failure handling."""
+
+import numpy as np
+import pytest
+
+from granucol.cases import load_case
+from granucol.constitutive import LinearElastic
+from granucol.errors import ConvergenceError
+from granucol.fem import (
+    Face,
+    LoadPath,
+    Problem,
+    SolverOptions,
+    WallContact,
+    iter_solve,
+    solve,
+    structured_mesh,
+)
+from granucol.fem.problems import material_of, uniaxial_strain
+
+CASE = load_case("alumina-pmma", {"mesh.nr": 4, "mesh.nz": 5})
+
+
+def _rates(residuals, ref):
+    """log-ratio exponents p_k with r_{k+1} ~ r_k^p (relative to the force scale)."""
+    r = np.array(residuals[1:]) / ref
+    r = r[r > 1e-13]
+    return np.log(r[1:]) / np.log(r[:-1])
+
+
+def test_quadratic_convergence_cap_step(capsys):
+    """Cap model with wall friction: the consistent tangent gives rate 2 once the set is fixed.
+
+    Steps 2-4 keep their wall status (all slipping) and converge quadratically,
+    slip coupling (unsymmetric rows) included; the residual norms are logged.
+    """
+    mesh = structured_mesh(37.5, 50.0, 4, 5)
+    material = material_of(CASE, "cap")
+    problem = Problem(mesh, material, wall=WallContact(0.36), top=Face.platen(0.5),
+                      bottom=Face.support())  # fmt: skip
+    res = solve(problem, LoadPath.steps(4))
+    assert res.converged
+    ref = max(abs(res.last.reactions["top"]), 1e-300)
+    for step in res.steps[1:]:
+        print(f"step {step.step}: residual norms {[f'{r:.3e}' for r in step.residuals]}")
+        rates = _rates(step.residuals, ref)
+        assert rates.size >= 1
+        assert rates[-1] > 1.7, step.residuals  # quadratic in the last iterations
+    regimes = material.regime(res.last.state.state)
+    assert np.any(regimes == 2)  # the cap is active
+    assert res.last.force_balance_error < 1e-8
+    out = capsys.readouterr().out
+    assert "residual norms" in out
+
+
+def test_uniaxial_cap_with_friction_force_balance():
+    setup = uniaxial_strain(CASE, model="cap", steps=5)
+    res = solve(setup.problem, setup.path)
+    assert res.converged
+    for step in res.steps:
+        assert step.force_balance_error < 1e-8
+    el = solve(*(lambda s: (s.problem, s.path))(uniaxial_strain(CASE, model="elastic")))
+    # the cap is far softer than elasticity at the same platen displacement (Fig 6.12)
+    assert res.last.reactions["top"] < 0.5 * el.last.reactions["top"]
+
+
+class _Fragile(LinearElastic):
+    """Elastic, but refuses strain increments larger than a limit (forces cut-backs)."""
+
+    def __init__(self, limit):
+        super().__init__(15.0, 0.32)
+        self.limit = limit
+
+    def update(self, stress, state, dstrain):
+        if np.abs(dstrain).max() > self.limit:
+            raise FloatingPointError("increment too large")
+        return super().update(stress, state, dstrain)
+
+
+def test_cutback_and_growth():
+    mesh = structured_mesh(10.0, 10.0, 2, 2)
+    problem = Problem(mesh, _Fragile(2.5e-3), wall=WallContact(0.0), top=Face.platen(0.1),
+                      bottom=Face.support())  # fmt: skip
+    logs = []
+    res = solve(problem, LoadPath(dt=1.0, dt_min=1e-3), log=logs.append)
+    assert res.converged
+    assert res.last.t == pytest.approx(1.0)
+    assert sum(s.cutbacks for s in res.steps) >= 1 and logs
+    np.testing.assert_allclose(res.last.state.stress[:, 1], -LinearElastic(15.0, 0.32).M * 0.01)
+
+
+def test_failure_below_minimum_step_keeps_converged_steps():
+    mesh = structured_mesh(10.0, 10.0, 2, 2)
+    problem = Problem(mesh, _Fragile(1e-9), wall=WallContact(0.0), top=Face.platen(0.1),
+                      bottom=Face.support())  # fmt: skip
+    res = solve(problem, LoadPath(dt=0.5, dt_min=0.1))
+    assert not res.converged
+    assert "minimum increment" in res.message
+    with pytest.raises(ConvergenceError):
+        res.raise_if_failed()
+    with pytest.raises(ConvergenceError):
+        list(iter_solve(problem, LoadPath(dt=0.5, dt_min=0.1)))
+
+
+def test_generator_lets_a_driver_stop():
+    mesh = structured_mesh(10.0, 10.0, 2, 2)
+    problem = Problem(mesh, LinearElastic(15.0, 0.32), wall=WallContact(0.3),
+                      top=Face.traction(0.1), bottom=Face.support())  # fmt: skip
+    seen = []
+    res = solve(
+        problem, LoadPath.steps(5), on_step=lambda s: seen.append(s.t) or s.t >= 0.4 - 1e-12
+    )
+    assert len(res.steps) == 2 and res.converged
+    steps = list(iter_solve(problem, LoadPath.steps(5), options=SolverOptions(rtol=1e-12)))
+    assert [s.step for s in steps] == [1, 2, 3, 4, 5]
+    np.testing.assert_allclose([s.t for s in steps], [0.2, 0.4, 0.6, 0.8, 1.0])
+
+
+def test_numerical_tangent_matches_material_tangent():
+    """Finite differences of the update reproduce the cap's algorithmic tangent: same answer,
+    same quadratic convergence."""
+    setup = uniaxial_strain(CASE, model="cap", steps=3)
+    a = solve(setup.problem, setup.path)
+    b = solve(setup.problem, setup.path, options=SolverOptions(tangent="numerical"))
+    assert a.converged and b.converged
+    np.testing.assert_allclose(b.last.state.stress, a.last.state.stress, rtol=1e-7, atol=1e-12)
+    assert [s.iterations for s in b.steps] == pytest.approx([s.iterations for s in a.steps], abs=1)

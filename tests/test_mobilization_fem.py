@@ -1,0 +1,118 @@
+"""FE mobilization (thesis 6.3.2b): onset detection, both controls, physics of the result."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from granucol import mobilization
+from granucol.cases import load_case
+
+COARSE = {"mesh.nr": 8, "mesh.nz": 16, "material.model": "elastic"}
+
+
+def _case(**over):
+    return load_case().with_overrides({**COARSE, **over})
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return mobilization.fem_mobilization(_case())
+
+
+def test_displacement_and_force_control_agree(reference):
+    by_force = mobilization.fem_mobilization(_case(), control="force")
+    # rigid platen (uniform u_z) vs uniform top traction: the same up to the top condition
+    assert by_force.sigma_load == pytest.approx(reference.sigma_load, rel=1e-2)
+    assert by_force.bracket[1] - by_force.bracket[0] <= 1e-4 * by_force.bracket[1] * 1.01
+
+
+def test_onset_is_rigid_sliding_with_balanced_forces(reference):
+    r = reference
+    assert r.rigid_ratio >= mobilization.RIGID_RATIO
+    assert r.force_balance_error < 1e-8
+    assert r.bracket[1] - r.bracket[0] <= 1e-4 * r.bracket[1] * 1.01
+    # every free wall node slips at the Coulomb limit, friction resisting the downward motion
+    wall = r.wall
+    status = np.array(wall["status"])
+    slipping = status == "slip"
+    assert slipping.sum() >= len(status) - 2  # corners held by faces excepted
+    ratio = np.asarray(wall["tau"])[slipping] / np.asarray(wall["sigma_r"])[slipping]
+    np.testing.assert_allclose(ratio, 0.36, rtol=1e-8)
+    # the loaded-end force = support force + total wall friction (weightless)
+    friction = float(np.sum(wall["friction_force"]))
+    area = math.pi * 37.5**2
+    assert r.force == pytest.approx(0.010 * area + friction, rel=1e-8)
+    assert r.force == pytest.approx(r.sigma_load * math.pi * 37.5**2)
+
+
+def test_fem_close_to_janssen_and_above_it(reference):
+    # an elastic column on an exact Coulomb wall carries sigma_r / sigma_z above nu/(1-nu)
+    # near the wall, so it needs a little more force than Janssen with K = nu/(1-nu)
+    janssen = mobilization.janssen_mobilization(_case())["sigma_load"]
+    assert 1.0 < reference.sigma_load / janssen < 1.10
+
+
+def test_linear_in_the_support_stress(reference):
+    low = mobilization.fem_mobilization(_case(**{"loading.support": 0.002}))
+    mid = mobilization.fem_mobilization(_case(**{"loading.support": 0.006}))
+    # elasticity and Coulomb friction are positively homogeneous: sigma_load ~ sigma_sup
+    assert low.sigma_load / reference.sigma_load == pytest.approx(0.2, rel=2e-3)
+    assert mid.sigma_load / reference.sigma_load == pytest.approx(0.6, rel=2e-3)
+
+
+def test_exponential_in_the_column_length():
+    values = [mobilization.fem_mobilization(_case(**{"column.length": f"{x} mm",
+                                                     "mesh.nz": int(x / 150 * 16)}))
+              for x in (75, 150, 225)]
+    logs = np.log([v.sigma_load for v in values])
+    slopes = np.diff(logs) / 75.0
+    # log sigma_load linear in L (Fig 6.21) within 5 %, slope near Janssen's 2 mu K / R
+    assert slopes[1] == pytest.approx(slopes[0], rel=0.05)
+    assert np.mean(slopes) == pytest.approx(2 * 0.36 * 0.32 / 0.68 / 37.5, rel=0.15)
+
+
+def test_upside_down_weightless_equals_pushed_down(reference):
+    up = mobilization.fem_mobilization(_case(**{"loading.direction": "up"}))
+    assert up.sigma_load == pytest.approx(reference.sigma_load, rel=1e-6)
+
+
+def test_upside_down_with_weight_needs_more_force(reference):
+    up = mobilization.fem_mobilization(_case(**{"loading.direction": "up",
+                                                "material.unit_weight": "0.69 g/cm^3"}))
+    assert up.sigma_load > reference.sigma_load
+    assert up.force_balance_error < 1e-8
+    janssen_up = mobilization.janssen_mobilization(
+        _case(**{"loading.direction": "up", "material.unit_weight": "0.69 g/cm^3"}))
+    dry = mobilization.janssen_mobilization(_case())
+    # the weight adds about as much as Janssen says it does
+    assert up.sigma_load - reference.sigma_load == pytest.approx(
+        janssen_up["sigma_load"] - dry["sigma_load"], rel=0.15)
+
+
+def test_mobilize_cli_both(cli, tmp_path):
+    args = ["mobilize", "--method", "both", "--json", "--out", str(tmp_path)]
+    for key, value in COARSE.items():
+        args += ["--set", f"{key}={value}"]
+    code, out, err = cli(*args)
+    assert code == 0, err
+    data = json.loads(out)
+    fem = data["fem"]
+    assert {"method", "sigma_load", "force", "support", "length", "force_balance_error",
+            "curve", "wall_slip_fraction"} <= set(fem)
+    assert set(fem["curve"]) >= {"top_displacement", "top_force", "bottom_displacement"}
+    assert data["janssen"]["method"] == "janssen"
+    assert fem["force_balance_error"] < 1e-8
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"fig6_18_loading_surface.png", "fig6_19_wall_shear.png",
+            "fig4_16_load_displacement.png", "mobilization_fem_curve.csv"} <= names
+
+
+@pytest.mark.parametrize("args,field", [
+    (["--control", "magic"], "--control"), (["--contact", "glue"], "--contact"),
+    (["--tolerance", "0.5"], "--tolerance"), (["--set", "mesh.nr=0"], "mesh.nr"),
+])
+def test_mobilize_fem_bad_input(cli, args, field):
+    code, out, err = cli("mobilize", "--method", "fem", *args, "--json")
+    assert code == 2 and out == "" and field in err and len(err.strip().splitlines()) == 1
