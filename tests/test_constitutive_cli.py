@@ -95,6 +95,12 @@ def test_path_command_and_outputs(capsys, tmp_path):
         (["point", "triaxial", "--pressure", "3 mm"], "--pressure"),
         (["point", "hydrostatic", "--set", "material.cap.W=-1"], "material.cap.W"),
         (["point", "path", "/nonexistent/file.csv"], "FILE"),
+        (["point", "hydrostatic", "--model", "cap", "--set", "material.phi=0deg"],
+         "material.phi"),
+        (["point", "hydrostatic", "--model", "cap-thesis", "--set", "material.phi=0deg"],
+         "material.phi"),
+        (["point", "triaxial", "--model", "drucker-prager", "--set", "material.phi=0deg"],
+         "material.phi"),
     ],
 )
 def test_bad_input_exits_2(capsys, tmp_path, argv, field):

@@ -14,7 +14,7 @@ CHROMEDRIVER = shutil.which("chromedriver")
 
 @pytest.fixture(scope="module")
 def report_file(tmp_path_factory):
-    case = load_case()
+    case = load_case().with_overrides({"material.model": "elastic"})  # fast FEM sections
     sections = run_sections(case, quick=True)
     path = tmp_path_factory.mktemp("report") / "report.html"
     path.write_text(render_html(case, sections), encoding="utf-8")

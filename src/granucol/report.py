@@ -70,9 +70,9 @@ def janssen_section(case: Case, quick: bool = False) -> Section:
     )
     sec.figures.append(("Fig 2.9: Janssen stresses along the depth", jplots.stress_profile(ds)))
     supports = np.array([0.002, 0.006, 0.010])
-    lengths = np.array([75.0, 150.0, 225.0])
     vs_s = [column.mobilization_stress(s, case.column.length, case.loading.direction)
             for s in supports]
+    lengths = np.linspace(0.0, 250.0, 51)
     vs_l = [column.mobilization_stress(case.loading.support, x, case.loading.direction)
             for x in lengths]
     sec.figures.append(("Fig 6.20 (Janssen line): mobilization stress vs support stress",
@@ -120,6 +120,9 @@ def _load(target: str) -> Callable[[Case, bool], Section] | None:
 
 def run_sections(case: Case, quick: bool = False,
                  on_section: Callable[[str], None] | None = None) -> list[Section]:
+    import matplotlib
+
+    matplotlib.rcParams["figure.max_open_warning"] = 0  # figures are closed when rendered
     sections = []
     for target, title in SECTIONS:
         if on_section:

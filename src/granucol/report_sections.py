@@ -104,3 +104,135 @@ def material_point_section(case: Case, quick: bool = False) -> Section:
             "about 2 % measured", f"{100 * oedo_strain:.2f} % (model)"),
     ]
     return sec
+
+
+def fem_long_column_section(case: Case, quick: bool = False) -> Section:
+    from granucol.fem import solve
+    from granucol.fem.problems import LONG_COLUMN_MESH, compare_fourier_bessel, long_column
+    from granucol.plots import fem as fplots
+
+    c = case.with_overrides({"mesh.nr": 10, "mesh.nz": 70}) if quick else case
+    setup = long_column(c)
+    result = solve(setup.problem, setup.path)
+    result.raise_if_failed()
+    cmp = compare_fourier_bessel(c, result)
+    e = cmp["errors"]
+    mesh = setup.problem.mesh
+    sec = Section(
+        "FEM long elastic column against Fourier-Bessel (section 6.1.2, Figs 6.2-6.9)",
+        f"R = {mesh.radius:g} mm, L = {mesh.length:g} mm, {mesh.nr} x {mesh.nz} "
+        f"{mesh.rule.kind.upper()}, sigma_0 = {c.loading.surcharge:g} MPa on a rough top, exact "
+        f"Coulomb wall; compared over 0-{cmp['length']:g} mm. Force balance error "
+        f"{result.last.force_balance_error:.1e}.",
+    )
+    figures = fplots.long_column_fields(cmp)
+    for name, fig in figures.items():
+        sec.figures.append((f"{name.replace('_', ' ')}: FE, Fourier-Bessel, difference", fig))
+    sec.figures.append(("Section mean sigma_z and wall stresses along the depth",
+                        fplots.long_column_profiles(cmp)))
+    if (mesh.nr, mesh.nz) == LONG_COLUMN_MESH:
+        sec.rows += [
+            Row("Figs 6.3-6.9", "FE vs Fourier-Bessel: section mean sigma_z (max, % of sigma_0)",
+                "fits very well", f"{100 * e['section_sigma_z_mean_max_rel']:.2f} %"),
+            Row("Figs 6.3-6.9", "FE vs Fourier-Bessel: wall shear (max / L2)", "fits very well",
+                f"{100 * e['wall_tau_max_rel']:.2f} % / {100 * e['wall_tau_l2_rel']:.2f} %"),
+        ]
+    return sec
+
+
+def fem_uniaxial_section(case: Case, quick: bool = False) -> Section:
+    from granucol.fem import solve
+    from granucol.fem.problems import MEASURED_LOADING_END_STRESS, uniaxial_strain
+    from granucol.fem.results import loading_end_sigma_z_mean, summary
+    from granucol.plots import fem as fplots
+
+    c = case.with_overrides({"mesh.nr": 10, "mesh.nz": 12}) if quick else case
+    model = c.material.model if c.material.model != "cap-thesis" else "cap"
+    profiles, values = {}, {}
+    for name in dict.fromkeys([model, "elastic"]):
+        setup = uniaxial_strain(c, model=name)
+        result = solve(setup.problem, setup.path)
+        result.raise_if_failed()
+        values[name] = loading_end_sigma_z_mean(result.system, result.last)
+        s = summary(result)
+        sys_ = result.system
+        from granucol.fem.results import nodal_stress
+
+        top = sys_.mesh.top_nodes
+        sn = nodal_stress(sys_, result.last.state.stress)
+        profiles[name] = {**s, "top": {"r": sys_.mesh.nodes[top, 0], "sigma_z": -sn[top, 1],
+                                       "sigma_r": -sn[top, 0]}}
+    m = MEASURED_LOADING_END_STRESS
+    sec = Section(
+        "FEM uniaxial strain test (section 6.2, Figs 6.10-6.14)",
+        "50 mm sample pushed 0.5 mm by a rigid platen on the frictional wall; measured "
+        f"loading-end stress {m:g} MPa. Elastic: {_fmt(values['elastic'])} MPa "
+        f"({values['elastic'] / m:.2f} x measured); {model}: {_fmt(values[model])} MPa "
+        f"({values[model] / m:.3f} x). The thesis's '40 times' cannot follow from E = 15 MPa "
+        "(errata); the stated cap parameters are far too soft at these stresses.",
+    )
+    sec.figures.append(("Figs 6.11-6.14: wall, axis and section profiles",
+                        fplots.uniaxial_strain(profiles, m)))
+    if not quick:
+        sec.rows += [
+            Row("6.2.3, Fig 6.12", "elastic loading-end stress / measured 0.071 MPa", "40",
+                f"{values['elastic'] / m:.2f}"),
+            Row("6.2.3, Fig 6.12", f"{model} loading-end stress / measured",
+                "within a few percent (1.0)", f"{values[model] / m:.3f}"),
+        ]
+    return sec
+
+
+def mobilization_section(case: Case, quick: bool = False) -> Section:
+    from granucol import mobilization
+    from granucol.plots import janssen as jplots
+    from granucol.plots import mobilization as mplots
+
+    c = case.with_overrides({"mesh.nr": 15, "mesh.nz": 25}) if quick else case
+    supports = (0.002, 0.006, 0.010)
+    results = {s: mobilization.fem_mobilization(c.with_overrides({"loading.support": s}))
+               for s in supports}
+    ref = results[0.010] if c.loading.support != 0.010 else results[c.loading.support]
+    janssen_values = {s: mobilization.janssen_mobilization(
+        c.with_overrides({"loading.support": s}))["sigma_load"] for s in supports}
+    sec = Section(
+        "Mobilization force by FEM (section 6.3, Figs 6.16-6.21, 4.16)",
+        f"Material '{ref.material}', mesh {ref.mesh[0]} x {ref.mesh[1]}, rigid platen driven by "
+        "displacement, constant bottom support, exact Coulomb wall; onset of rigid sliding "
+        f"located by bisection. Force balance at the onset {ref.force_balance_error:.1e}.",
+    )
+    figures = mplots.fem_figures(c.with_overrides({"loading.support": 0.010}), ref)
+    captions = {"fig6_18_loading_surface.png": "Fig 6.18: axial stress over the loading surface",
+                "fig6_19_wall_shear.png": "Fig 6.19: wall shear along the depth",
+                "fig4_16_load_displacement.png": "Fig 4.16: load-displacement curves"}
+    for name, fig in figures.items():
+        sec.figures.append((captions[name], fig))
+    sec.figures.append(("Fig 6.20: mobilization stress vs support stress (FEM points, Janssen "
+                        "line)", jplots.mobilization_lines(
+                            list(supports), [janssen_values[s] for s in supports],
+                            "support stress [MPa]", f"L = {c.column.length:g} mm",
+                            measured=(list(supports),
+                                      [results[s].sigma_load for s in supports]))))
+    header = ["support", "Janssen", f"FEM ({ref.material})", "FEM / Janssen"]
+    elastic = {}
+    if ref.material != "elastic":
+        elastic = {s: mobilization.fem_mobilization(c.with_overrides(
+            {"loading.support": s, "material.model": "elastic"})) for s in supports}
+        header += ["FEM (elastic)", "elastic / Janssen"]
+    body = []
+    for s in supports:
+        row = [f"{s:g}", _fmt(janssen_values[s]), _fmt(results[s].sigma_load),
+               f"{results[s].sigma_load / janssen_values[s]:.3f}"]
+        if elastic:
+            row += [_fmt(elastic[s].sigma_load), f"{elastic[s].sigma_load / janssen_values[s]:.3f}"]
+        body.append(row)
+    sec.tables.append(("Mobilization stress [MPa] (Fig 6.18)", header, body))
+    thesis_fem = {0.010: "0.0380", 0.006: "0.0234", 0.002: "0.0087 (printed 0.087)"}
+    if not quick and c.column.length == 150.0:
+        for s in supports:
+            sec.rows.append(Row("Fig 6.18", f"FEM ({ref.material}) sigma_load, support {s:g} MPa",
+                                thesis_fem[s], _fmt(results[s].sigma_load)))
+            if elastic:
+                sec.rows.append(Row("Fig 6.18", f"FEM (elastic) sigma_load, support {s:g} MPa",
+                                    thesis_fem[s], _fmt(elastic[s].sigma_load)))
+    return sec

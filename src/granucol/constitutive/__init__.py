@@ -39,20 +39,33 @@ __all__ = [
 
 def from_case(case: Any, model: str | None = None) -> Material:
     """The material of ``case.material`` (``model`` overrides ``case.material.model``)."""
+    from granucol.errors import InputError
+
     mat = case.material
     name = model or mat.model
+    if name not in ("elastic", "drucker-prager", "cap", "cap-thesis"):
+        raise InputError(
+            "must be one of elastic, drucker-prager, cap, cap-thesis", field="material.model"
+        )
     if name == "elastic":
         return LinearElastic(mat.E, mat.nu)
     alpha, k = drucker_prager_constants(mat.phi_rad, mat.cohesion, mat.dp_matching)
-    if name == "drucker-prager":
-        return DruckerPrager(mat.E, mat.nu, alpha, k)
+    # case values the models cannot take are bad input (exit 2), not internal errors
+    if name == "drucker-prager" and alpha <= 0.0 and k <= 0.0:
+        raise InputError(
+            f"phi = 0 with cohesion 0 leaves no elastic domain for '{name}'", field="material.phi"
+        )
+    if name in ("cap", "cap-thesis") and alpha <= 0.0:
+        raise InputError(
+            f"must be > 0 for '{name}' (the cap meets the cone only if alpha > 0)",
+            field="material.phi",
+        )
     cap = {"R": mat.cap.R, "W": mat.cap.W, "D": mat.cap.D, "X0": mat.cap.X0}
-    if name == "cap":
-        return DruckerPragerCap(mat.E, mat.nu, alpha, k, **cap)
-    if name == "cap-thesis":
+    try:
+        if name == "drucker-prager":
+            return DruckerPrager(mat.E, mat.nu, alpha, k)
+        if name == "cap":
+            return DruckerPragerCap(mat.E, mat.nu, alpha, k, **cap)
         return ThesisCap(mat.E, mat.nu, alpha, k, **cap)
-    from granucol.errors import InputError
-
-    raise InputError(
-        "must be one of elastic, drucker-prager, cap, cap-thesis", field="material.model"
-    )
+    except ValueError as exc:
+        raise InputError(str(exc), field="material") from None
