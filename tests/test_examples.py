@@ -7,7 +7,7 @@ import pytest
 from nbclient import NotebookClient
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.ipynb"))
-SLOW = {"04-fem-mobilization-uncertainty.ipynb"}
+SLOW: set[str] = set()  # every notebook runs in seconds
 
 
 @pytest.mark.parametrize(

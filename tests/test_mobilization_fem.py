@@ -116,3 +116,23 @@ def test_mobilize_cli_both(cli, tmp_path):
 def test_mobilize_fem_bad_input(cli, args, field):
     code, out, err = cli("mobilize", "--method", "fem", *args, "--json")
     assert code == 2 and out == "" and field in err and len(err.strip().splitlines()) == 1
+
+
+def test_mobilize_study_writes_netcdf_and_plots(cli, tmp_path):
+    import xarray as xr
+
+    args = ["mobilize", "study", "--method", "fem", "--scheduler", "inline",
+            "--vary", "loading.support=0.002,0.010", "--out", str(tmp_path), "--json"]
+    for key, value in COARSE.items():
+        args += ["--set", f"{key}={value}"]
+    code, out, err = cli(*args)
+    assert code == 0, err
+    data = json.loads(out)
+    rows = data["results"]
+    assert [r["loading.support"] for r in rows] == [0.002, 0.01]
+    # linear in the support (Fig 6.20) and next to Janssen
+    assert rows[0]["sigma_load"] / rows[1]["sigma_load"] == pytest.approx(0.2, rel=2e-3)
+    assert all(1.0 < r["sigma_load"] / r["sigma_load_janssen"] < 1.1 for r in rows)
+    with xr.open_dataset(data["dataset"], engine="h5netcdf") as ds:
+        assert "sigma_load_janssen" in ds and ds["sigma_load"].size == 2
+    assert (tmp_path / "mobilization_study_loading_support.png").exists()
