@@ -249,3 +249,28 @@ def test_cap_thesis_is_finite_where_the_hardening_saturates():
         assert np.all(np.isfinite(res.stress)) and np.all(np.isfinite(res.strain))
     assert -oed.eps_v_plastic[20] == pytest.approx(mat.cap.W, rel=1e-6)
     assert -hyd.I1[20] / 3.0 == pytest.approx(1000.0, rel=2e-2)
+
+
+def test_line_search_recovers_an_overshooting_newton_step():
+    """Auxetic elasticity (nu = -0.9, G = 42 K): the first full Newton step on the
+    stress-controlled cell pressure overshoots past the cone apex, where the tangent
+    degenerates (without the backtracking line search Newton failed at the first shear
+    increment). The path must still reach the analytic Drucker-Prager failure stress and
+    flow there at the held cell pressure."""
+    mat = from_case(load_case("alumina-pmma", {"material.nu": -0.9}), "drucker-prager")
+    res = triaxial(mat, 0.05, 20)
+    q = triaxial_failure_stress(0.05, mat.alpha, mat.k)
+    assert -res.stress[-1, 1] == pytest.approx(q, rel=1e-9)
+    np.testing.assert_allclose(-res.stress[:, [0, 2]][-20:], 0.05, rtol=1e-9)
+    assert res.regime[-1] == "cone"
+
+
+def test_csv_path_with_a_byte_order_mark(tmp_path):
+    """Spreadsheet exports start with a UTF-8 BOM; the header must still be recognized."""
+    path = tmp_path / "bom.csv"
+    path.write_bytes(
+        b"\xef\xbb\xbfrr,zz,tt,rz,ctrl_rr,ctrl_zz,ctrl_tt,ctrl_rz,increments\n"
+        b"0,-0.01,0,0,e,e,e,e,4\n"
+    )
+    (seg,) = read_path_csv(path)
+    assert seg.target == (0.0, -0.01, 0.0, 0.0) and seg.increments == 4

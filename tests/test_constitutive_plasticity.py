@@ -314,3 +314,30 @@ def test_apex_stiffness_option():
     finally:
         mat.apex_stiffness = 0.0
     np.testing.assert_allclose(d1[0], 1e-6 * mat.elastic_tangent(4))
+
+
+@pytest.mark.parametrize(("x_max", "magnitude"), [(0.6, 0.5), (1e-9, 1e-9), (5000.0, 0.5)])
+def test_thesis_cap_random_increments_stay_admissible(x_max, magnitude):
+    """cap-thesis from random admissible states with large (tension) increments, at the
+    reference scale, at 1e-9 MPa and where the hardening saturates (5000 MPa): finite, no
+    floating-point warnings, and no stress beyond the apex (the linearized corner of a tension
+    trial once landed at I1 > 0 with sqrt(J2) = 0, 29 % outside the cone)."""
+    import warnings
+
+    thesis = from_case(load_case("alumina-pmma"), "cap-thesis")
+    rng = np.random.default_rng(1)
+    stress, state = _random_admissible(thesis, rng, 2000)
+    stress *= x_max / 0.6
+    state[:, 1] *= x_max / 0.6
+    de = rng.normal(size=(2000, 4)) * magnitude
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        new, st_new, tangent = thesis.update(stress, state, de)
+    assert np.all(np.isfinite(new)) and np.all(np.isfinite(tangent))
+    f_cone, f_cap = thesis.yield_functions(new, st_new[:, 1])
+    i1, t, _ = invariants(new)
+    scale = np.abs(i1) + t + 1e-300
+    assert np.all(f_cone <= 1e-10 * scale)
+    # the regula falsi stops at 0.1 % of the cone strength (CONV)
+    assert np.all(np.where(np.isfinite(f_cap), f_cap, -1.0) <= 1e-3 * scale)
+    assert np.all(st_new[:, 1] >= 0.0)

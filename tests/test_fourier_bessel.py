@@ -366,6 +366,9 @@ def test_janssen_sigma_z_with_variable_k():
     numeric = fb.janssen_sigma_z_of_K(z, reg, S0, MU, R)
     closed = S0 * np.exp(-2 * MU / R * reg.integral(z))
     np.testing.assert_allclose(numeric, closed, rtol=1e-12)
+    # and the slice ODE of the shared Janssen model with the same K(z) (DOP853)
+    column = janssen.JanssenColumn(radius=R, K=reg, mu=MU)
+    np.testing.assert_allclose(numeric, column.sigma_z(z, S0), rtol=1e-9)
 
 
 # --------------------------------------------------------------------- CLI
@@ -411,6 +414,7 @@ def test_cli_options_override_case(cli_json):
         ("--points", "1"),
         ("--iterations", "-1"),
         ("--method", "spline"),
+        ("--set", "loading.surcharge=0MPa"),
     ],
 )
 def test_cli_bad_input_exits_2_with_one_line(cli, args):
@@ -418,6 +422,8 @@ def test_cli_bad_input_exits_2_with_one_line(cli, args):
     assert code == 2
     assert out == ""
     assert len(err.strip().splitlines()) == 1 and err.startswith("error:")
+    if args[0] != "--set":  # an option's error names the option the user typed
+        assert err.startswith(f"error: {args[0]}:"), err
 
 
 def test_cli_out_writes_figures_and_netcdf(cli, tmp_path):

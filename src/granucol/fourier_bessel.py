@@ -844,7 +844,8 @@ def error_study(
         for j, L in enumerate(lengths):
             sol = solve(problem.with_(terms=int(n), sampling_length=float(L)))
             wall = sol.wall(z)
-            rel = np.abs(wall["tau_rz"] / wall["sigma_r"] / problem.mu - 1.0)
+            # the Janssen error of Iteration.error (absolute for a frictionless wall)
+            rel = np.abs(wall["tau_rz"] / wall["sigma_r"] - problem.mu) / (problem.mu or 1.0)
             data["shear_error_max"][i, j] = np.max(np.abs(wall["tau_rz"] - exact_tau))
             data["mean_sigma_z_error_max"][i, j] = np.max(np.abs(sol.mean_sigma_z(z) - exact_sz))
             data["mu_close_error_mean"][i, j] = np.mean(rel)

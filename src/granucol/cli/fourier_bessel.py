@@ -66,7 +66,12 @@ def fourier_bessel_command(
     if method not in ("regression", "profile"):
         raise InputError(f"must be 'regression' or 'profile', got {method!r}", field="--method")
     L = quantity_option(sampling_length, "length", "--sampling-length")
-    problem = fb.from_case(c, terms=terms, sampling_length=L)
+    try:
+        problem = fb.from_case(c, terms=terms, sampling_length=L)
+    except InputError as exc:
+        if L is not None and exc.field == "fourier_bessel.sampling_length":
+            raise InputError(exc.message, field="--sampling-length") from None
+        raise
     n_iter = c.fourier_bessel.iterations if iterations is None else iterations
     z = np.linspace(0.0, problem.length, points)
     chosen: Literal["regression", "profile"] = "profile" if method == "profile" else "regression"
@@ -181,6 +186,8 @@ def _png(fig, dpi: int = 120) -> bytes:
     with warnings.catch_warnings():
         # mplot3d's projection sometimes warns of an overflow in a dot product (harmless)
         warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning, "mpl_toolkits")
+        # a frictionless wall has zero error everywhere: nothing to show on a log axis
+        warnings.filterwarnings("ignore", "Data has no positive values", UserWarning)
         fig.savefig(buffer, dpi=dpi, format="png")
     plt.close(fig)
     return buffer.getvalue()

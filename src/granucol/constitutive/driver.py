@@ -35,6 +35,7 @@ STRAIN = "strain"
 STRESS = "stress"
 COMPONENTS = ("rr", "zz", "tt", "rz")
 STAGNATION = 1e-8  # accept a Newton residual that stops decreasing below this (relative)
+LINE_SEARCH_HALVINGS = 8  # at most 1/256 of a Newton step, then the step is taken anyway
 
 
 @dataclass(frozen=True)
@@ -131,7 +132,9 @@ def run_path(
 
     Convergence: ``|sigma_S - target_S| <= tol * max(|target|, |sigma|, 1e-6 E)`` where S are
     the stress-controlled components (or a residual below ``STAGNATION`` times that scale that
-    stops decreasing after 5 iterations). Raises :class:`ConvergenceError` if Newton fails.
+    stops decreasing after 5 iterations). Each Newton step is halved (up to
+    ``LINE_SEARCH_HALVINGS`` times) until the residual decreases. Raises
+    :class:`ConvergenceError` if Newton fails.
     ``stop(stress, state)`` ends the run early when it returns True. ``tol`` defaults to the
     material's ``stress_tolerance`` attribute if it has one (``cap-thesis``: its regula falsi
     stops at 0.1 % of the cone strength, so its stresses carry noise of about 1e-3
@@ -162,8 +165,8 @@ def run_path(
             de[e_idx] = e_goal[e_idx] - strain[e_idx]
             de[s_idx] = guess[s_idx]
             scale = max(float(np.abs(s_goal).max()), float(np.abs(stress).max()), 1e-6 * e_scale)
+            new_s, new_state, tangent = material.update(stress[None], state[None], de[None])
             for it in range(1, maxit + 1):
-                new_s, new_state, tangent = material.update(stress[None], state[None], de[None])
                 r = new_s[0, s_idx] - s_goal[s_idx]
                 err = float(np.abs(r).max()) if s_idx.any() else 0.0
                 if err <= tol * scale or (it > 5 and err <= stall * scale):
@@ -173,7 +176,19 @@ def run_path(
                     step = np.linalg.solve(jac, r)
                 except np.linalg.LinAlgError:
                     step = np.linalg.lstsq(jac, r, rcond=None)[0]
-                de[s_idx] -= step
+                # backtracking: a full Newton step from a kink of the update (a tangent of
+                # the wrong side, e.g. plastic on unloading) can overshoot past the apex,
+                # where the tangent degenerates; halve it until the residual decreases
+                lam = 1.0
+                for _ in range(LINE_SEARCH_HALVINGS):
+                    trial = de.copy()
+                    trial[s_idx] -= lam * step
+                    t_s, t_state, t_tan = material.update(stress[None], state[None], trial[None])
+                    if float(np.abs(t_s[0, s_idx] - s_goal[s_idx]).max()) < err:
+                        break
+                    lam *= 0.5
+                de = trial
+                new_s, new_state, tangent = t_s, t_state, t_tan
             else:
                 raise ConvergenceError(
                     f"material-point Newton did not converge in {maxit} iterations "
@@ -322,7 +337,7 @@ def read_path_csv(path: str | Path, increments: int | None = None) -> list[Segme
     try:
         lines = [
             ln.strip()
-            for ln in p.read_text(encoding="utf-8").splitlines()
+            for ln in p.read_text(encoding="utf-8-sig").splitlines()
             if ln.strip() and not ln.lstrip().startswith("#")
         ]
     except FileNotFoundError:

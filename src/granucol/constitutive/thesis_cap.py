@@ -18,9 +18,11 @@ transcription), kept to compare against the implicit :class:`DruckerPragerCap`:
 Deliberate departures from the printed listing (bugs/errata, see docs/constitutive.md):
 hardening in the hydrostatic-stress form of eq 4.14 (``kappa = W [1 - exp(-D X/3)]``, as
 in :mod:`.plasticity`); trial stresses beyond the apex return to the apex (the listing gives a
-negative scaling there); the continuum Drucker-Prager matrix has its shear diagonal ``G`` and
-the symmetric ``h_r h_z`` terms (the listing prints ``-HRZ*HRZ/H`` and ``HZ*HZ``); the cap
-hardening modulus includes ``dL/dX`` and any cohesion k is honoured (the listing has k = 0).
+negative scaling there), and so does a linearized corner point that falls beyond it; the
+continuum Drucker-Prager matrix has its shear diagonal ``G`` and the symmetric ``h_r h_z``
+terms (the listing prints ``-HRZ*HRZ/H`` and ``HZ*HZ``); the cap hardening modulus includes
+``dL/dX`` and any cohesion k is honoured (the listing has k = 0). Saturated hardening
+(``kappa'(X)`` underflowing to 0 at X ~ 10^3 MPa) gives the elastic tangent and no NaN.
 """
 
 from __future__ import annotations
@@ -108,12 +110,14 @@ class ThesisCap(DruckerPragerCap):
             # hardening saturates (dkappa -> 0 for large X) without an overflow or a NaN
             inv_slope = p.dkappa(X[c]) / p.dL
             moving = Ln > 0.0
-            with np.errstate(divide="ignore"):
+            with np.errstate(divide="ignore", over="ignore"):  # saturated: drop -> inf
                 drop = np.where(inv_slope > 0.0, dil / inv_slope, np.inf)
             L1 = np.where(moving, np.maximum(Ln - drop, 0.0), 0.0)
             beyond = moving & (xi1 > L1)
             # corner, linearized: (slope xi_tr + 3K Ln) / (3K + slope)
             xc = (xi_tr[c] + 3.0 * K * Ln * inv_slope) / (1.0 + 3.0 * K * inv_slope)
+            # a tension trial can put the linearized corner beyond the apex: stop at the apex
+            xc = np.maximum(xc, -p.k / p.alpha)
             xi1 = np.where(beyond, xc, xi1)
             L1 = np.where(beyond, np.maximum(xc, 0.0), L1)
             at_origin = ~moving & (xi1 > 0.0)  # cap at the origin: stay inside it
