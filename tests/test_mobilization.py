@@ -102,3 +102,20 @@ def test_fourier_bessel_mobilization_uses_the_improved_k_profile():
     assert result["sigma_load"] == pytest.approx(expected, rel=1e-3)
     janssen_value = mobilization.janssen_mobilization(case)["sigma_load"]
     assert janssen_value < result["sigma_load"] < 0.01 * math.exp(2 * 0.36 * K.max() * 4)
+
+
+def test_mobilize_study_overlays_measurements(cli, tmp_path):
+    from importlib import resources
+
+    path = resources.files("granucol") / "data" / "mobilization-synthetic.csv"
+    code, out, err = cli("mobilize", "study", "--method", "janssen", "--scheduler", "inline",
+                         "--vary", "column.length=75mm,150mm,225mm", "--measurements", str(path),
+                         "--set", "loading.direction=up", "--out", str(tmp_path), "--json")
+    assert code == 0, err
+    rows = json.loads(out)["results"]
+    assert [r["column.length"] for r in rows] == [75.0, 150.0, 225.0]
+    assert (tmp_path / "mobilization_study_column_length.png").exists()
+    code, out, err = cli("mobilize", "study", "--method", "janssen", "--scheduler", "inline",
+                         "--measurements", str(tmp_path / "missing.csv"), "--out",
+                         str(tmp_path / "x"), "--json")
+    assert code == 2 and "missing.csv" in err

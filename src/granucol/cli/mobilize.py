@@ -210,6 +210,10 @@ def mobilize_study_command(
         str | None, typer.Option("--scheduler", help="Dask scheduler address or 'inline'.")
     ] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="LocalCluster workers.")] = None,
+    measurements: Annotated[
+        Path | None,
+        typer.Option("--measurements", help="CSV of measured tests to overlay (see docs)."),
+    ] = None,
 ) -> None:
     """Mobilization over a grid of case keys (Figs 6.20, 6.21), FEM with the Janssen lines."""
     from granucol import studies
@@ -224,6 +228,8 @@ def mobilize_study_command(
             c.with_overrides({key: v})
     folder = out or Path("granucol-mobilization-study")
     Outputs(folder)  # validates the folder
+    data = (mobilization.read_measurements(measurements, c.column.radius)
+            if measurements is not None else None)
     samples = studies.sweep_samples(grid, seed=c.uncertainty.seed)
     with progress(disable=as_json) as bar:
         task = bar.add_task(f"mobilization study ({method})", total=len(samples))
@@ -247,7 +253,12 @@ def mobilize_study_command(
     from granucol.plots import mobilization as mplots
 
     for key in grid:
-        figure = mplots.study_lines(ds, key, grid)
+        measured = None
+        if data is not None and key == "column.length":
+            measured = (data.length, data.sigma_load)
+        elif data is not None and key == "loading.support" and data.support is not None:
+            measured = (data.support, data.sigma_load)
+        figure = mplots.study_lines(ds, key, grid, measured)
         save_figure(folder / f"mobilization_study_{key.replace('.', '_')}.png", figure)
     rows = result.rows()
     for row, j in zip(rows, janssen_rows, strict=True):

@@ -110,9 +110,14 @@ def fem_figures(case, result) -> dict:
     return figures
 
 
-def study_lines(ds, key: str, grid: dict):
-    """sigma_load against one varied key (Figs 6.20 / 6.21), one line per other combination."""
+def study_lines(ds, key: str, grid: dict, measured=None):
+    """sigma_load against one varied key (Figs 6.20 / 6.21), one line per other combination.
+
+    ``measured``: optional (x, y) of measured mobilization stresses against the same key.
+    """
     fig, ax = _figure()
+    if measured is not None:
+        ax.plot(measured[0], measured[1], "s", color="0.5", alpha=0.6, label="measured")
     others = [k for k in grid if k != key]
     x = ds[key].values
     labels = [", ".join(f"{k} = {ds[k].values[i]:g}" for k in others) for i in range(x.size)]
