@@ -136,3 +136,10 @@ def test_mobilize_study_writes_netcdf_and_plots(cli, tmp_path):
     with xr.open_dataset(data["dataset"], engine="h5netcdf") as ds:
         assert "sigma_load_janssen" in ds and ds["sigma_load"].size == 2
     assert (tmp_path / "mobilization_study_loading_support.png").exists()
+
+
+def test_fourier_bessel_k_profile_reproduces_the_elastic_fem(reference):
+    # two independent routes to the elastic column on a Coulomb wall: the exact series with
+    # the K(z) improvement (chapter 3) in the slice equation, and the FE contact solution
+    fb = mobilization.fourier_bessel_mobilization(_case())
+    assert fb["sigma_load"] == pytest.approx(reference.sigma_load, rel=1e-2)
