@@ -341,3 +341,54 @@ def test_thesis_cap_random_increments_stay_admissible(x_max, magnitude):
     # the regula falsi stops at 0.1 % of the cone strength (CONV)
     assert np.all(np.where(np.isfinite(f_cap), f_cap, -1.0) <= 1e-3 * scale)
     assert np.all(st_new[:, 1] >= 0.0)
+
+
+def _continued_tangent_check(mat, stress, state, de, h=1e-9):
+    """After a plastic step ``de``, the update at a zero increment keeps the stress and
+    returns the tangent of continued loading: a forward difference along ``de``."""
+    s1, st1, _ = mat.update(stress, state, de)
+    s0, st0, d0 = mat.update(s1, st1, np.zeros_like(de))
+    np.testing.assert_array_equal(s0, s1)
+    direction = de / np.linalg.norm(de, axis=1, keepdims=True)
+    sp, _, _ = mat.update(s1, st1, h * direction)
+    forward = (sp - s1) / h
+    predicted = np.einsum("nij,nj->ni", d0, direction)
+    scale = np.abs(mat.elastic_tangent(4)).max()
+    assert np.abs(forward - predicted).max() <= 1e-5 * scale
+    # the elastic tangent (the derivative for unloading) would be far off
+    elastic = direction @ mat.elastic_tangent(4).T
+    assert np.abs(forward - elastic).max() > 1e-2 * scale
+    return st1, st0
+
+
+@pytest.mark.parametrize(
+    ("regime", "X", "de"),
+    [
+        (REGIME_CAP, 0.4, [0.0, 0.0, 0.0, 0.02]),
+        (REGIME_CONE, 0.6, [1e-3, 1e-3, 1e-3, 0.01]),
+        (REGIME_CORNER, 0.6, [0.0, 0.0, 0.0, 0.04]),
+    ],
+)
+def test_zero_increment_tangent_continues_the_last_regime(cap, regime, X, de):
+    """At dstrain = 0 a point left on the yield surface sits on a kink of the update; the
+    tangent returned there (the first Newton iteration of an increment) is that of the regime
+    of the last step, checked against a one-sided difference for continued loading."""
+    state = np.array([[0.0, X, 0.0]])
+    st1, st0 = _continued_tangent_check(cap, hydro(0.1), state, np.array([de]))
+    assert int(st1[0, 2]) == regime and int(st0[0, 2]) == regime
+    np.testing.assert_array_equal(st0[:, :2], st1[:, :2])
+
+
+def test_zero_increment_tangent_cap_at_origin():
+    """X0 = 0, c = 0: no elastic domain, so the stress-free start is cap loading for any
+    compression; its zero-increment tangent is the cap's for hydrostatic compression."""
+    mat = from_case(load_case("alumina-pmma", {"material.cap.X0": 0.0}), "cap")
+    assert mat.X0 == 0.0 and mat.k == 0.0
+    z = np.zeros((1, 4))
+    _, st0, d0 = mat.update(z, mat.initial_state(1), z)
+    assert int(st0[0, 2]) == REGIME_ELASTIC  # the stress-free state is kept
+    h = 1e-6
+    de = h * np.array([[-1.0, -1.0, -1.0, 0.0]])
+    sp, stp, _ = mat.update(z, mat.initial_state(1), de)
+    assert int(stp[0, 2]) == REGIME_CAP
+    np.testing.assert_allclose(d0[0] @ de[0], sp[0], rtol=1e-5)

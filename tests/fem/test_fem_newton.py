@@ -125,3 +125,35 @@ def test_numerical_tangent_matches_material_tangent():
     assert a.converged and b.converged
     np.testing.assert_allclose(b.last.state.stress, a.last.state.stress, rtol=1e-7, atol=1e-12)
     assert [s.iterations for s in b.steps] == pytest.approx([s.iterations for s in a.steps], abs=1)
+
+
+def _mobilization_like(nr=6, nz=10, X0=0.0, cohesion=0.0):
+    """The FE mobilization test in small (thesis 6.3.2b): constant support stress at the
+    bottom applied at once to the stress-free column, the top platen pushed down, exact
+    Coulomb wall, cap with the cap at the origin (X0 = 0, c = 0: no elastic domain)."""
+    case = load_case("alumina-pmma", {"material.cap.X0": X0, "material.cohesion": cohesion})
+    mesh = structured_mesh(case.column.radius, case.column.length, nr, nz)
+    return Problem(mesh, material_of(case, "cap"), wall=WallContact(case.wall.mu),
+                   top=Face.platen(1.0), bottom=Face.traction(case.loading.support, ramp=False),
+                   )  # fmt: skip
+
+
+@pytest.mark.parametrize(("X0", "cohesion"), [(0.0, 0.0), (0.03, 0.0), (0.0, 1e-3)])
+def test_cap_mobilization_steps_converge_in_few_iterations(X0, cohesion):
+    """Regression: the cap took 12-16 linearly converging iterations per increment, needed
+    increments below 2.5e-3 mm and failed the first increment for X0 = 0.03 or c > 0. Causes:
+    the elastic tangent at the zero increment of every first iteration (the cap's hardening is
+    ~30x softer) and a line search switched off whenever the contact set changed. Now the
+    unramped support is carried in the first increment without a cut-back and 0.05 mm platen
+    increments converge in a few iterations, quadratically at the end."""
+    problem = _mobilization_like(X0=X0, cohesion=cohesion)
+    steps = list(iter_solve(problem, LoadPath(t_end=0.15, dt=0.05, dt_min=1e-3)))
+    assert steps[0].cutbacks == 0  # the support at once, from the stress-free state
+    assert sum(s.cutbacks for s in steps) <= 1
+    assert steps[-1].t == pytest.approx(0.15)
+    for step in steps:
+        assert step.iterations <= 25, step.residuals  # was: no convergence (cut-backs, failure)
+        assert step.force_balance_error < 1e-8
+        ref = max(abs(step.reactions["top"]), 1e-300)
+        r = np.array(step.residuals) / ref
+        assert r[-1] <= max(r[-2] ** 1.5, 1e-12), step.residuals  # superlinear at the end

@@ -308,19 +308,30 @@ def cap_solve(
 
 
 def cap_return(
-    xi_tr: np.ndarray, t_tr: np.ndarray, X_n: np.ndarray, K: float, G: float, p: CapParameters
+    xi_tr: np.ndarray,
+    t_tr: np.ndarray,
+    X_n: np.ndarray,
+    K: float,
+    G: float,
+    p: CapParameters,
+    dX: np.ndarray | None = None,
 ) -> tuple[Return, np.ndarray, np.ndarray]:
     """Closest-point return to the cap (regime 2) with its exact local Jacobian.
 
-    Returns ``(result, X, converged)``.
+    Returns ``(result, X, converged)``. With ``dX`` given (a trial on the cap: ``dX = 0``)
+    the local solve is skipped and the Jacobian is the one of the cap return at that advance.
     """
-    sol = cap_solve(xi_tr, t_tr, X_n, K, G, p)
-    dX = sol.dX
+    if dX is None:
+        sol = cap_solve(xi_tr, t_tr, X_n, K, G, p)
+        dX, converged = sol.dX, sol.converged
+    else:
+        dX = np.asarray(dX, dtype=float)
+        converged = np.ones(X_n.shape, dtype=bool)
     b0 = xi_tr - p.L(X_n)
     c0 = X_n - p.L(X_n)
     r, dr, ok, dkappa, d, t, gam, den, rho, dkap = _cap_residual(dX, b0, c0, t_tr, X_n, K, G, p)
     xi = xi_tr - 3.0 * K * dkappa
-    X = sol.X
+    X = X_n + dX
     R2 = p.R * p.R
     rs = np.where(rho > 0, rho, 1.0)
     ds = np.where(d > 0, d, 1.0)
@@ -348,7 +359,7 @@ def cap_return(
     a[:, 1, 1] = dtt_dttr
     ratio = 1.0 / den
     regime = np.full(n, REGIME_CAP, dtype=np.int64)
-    return Return(xi, t, ratio, a, regime), X, sol.converged
+    return Return(xi, t, ratio, a, regime), X, converged
 
 
 def corner_return(
@@ -501,9 +512,13 @@ class DruckerPragerCap(_Plastic):
 
     Closest-point return (Hofstetter, Simo & Taylor 1993) in the regimes elastic, cone, apex,
     cap and corner, with the consistent tangent, so that a Newton iteration of the FE
-    equilibrium converges quadratically. State: ``eps_v_p`` (accumulated plastic volumetric
-    strain, tension positive: compaction is negative), ``X`` (compression-positive I1 where
-    the cap meets the hydrostatic axis, MPa), ``regime``.
+    equilibrium converges quadratically. At a zero strain increment (the first Newton
+    iteration of every FE increment) a point left on the cone, cap or corner by the last step
+    returns the tangent of that regime, and the stress-free state with the cap at the origin
+    (X0 = 0, c = 0) the cap tangent of hydrostatic compression (see ``_hold_tangent``): the
+    elastic tangent there is only the derivative for unloading. State: ``eps_v_p`` (accumulated
+    plastic volumetric strain, tension positive: compaction is negative), ``X``
+    (compression-positive I1 where the cap meets the hydrostatic axis, MPa), ``regime``.
     """
 
     name = "cap"
@@ -626,12 +641,63 @@ class DruckerPragerCap(_Plastic):
 
         i1 = -xi
         stress_new, tangent = assemble(tr, i1, ratio, a, K, G)
+        self._hold_tangent(tr, xi_tr, t_tr, X_n, L_n, dstrain, state[:, 2], regime, tangent)
         tangent = self._apex_floor(tangent, regime)
         state_new = state.copy()
         state_new[:, 0] += (tr.i1 - i1) / (3.0 * K)
         state_new[:, 1] = X
         state_new[:, 2] = regime
         return stress_new, state_new, tangent
+
+    def _hold_tangent(self, tr, xi_tr, t_tr, X_n, L_n, dstrain, previous, regime, tangent):
+        """Tangent of the previous plastic regime at a zero strain increment (in place).
+
+        At ``dstrain = 0`` a point left on the yield surface by the last step sits on a kink
+        of the stress update: the elastic tangent is the derivative for unloading, the
+        plastic one for continued loading. Returning the elastic one there (the first Newton
+        iteration of every increment) makes the first iterate of a soft cap (hardening ~30x
+        softer than elasticity) overshoot and switch the regime of most points, and Newton
+        then needs 10-20 iterations. For such points the tangent of the regime they were in
+        (cone, cap, corner) is returned instead, as a continuation of the last converged
+        step; the stress and the state are unchanged (the update is exact), and any
+        non-zero increment gets the exact consistent tangent of its own regime.
+        """
+        K, G, p = self.K, self.G, self.cap
+        zero = ~np.any(dstrain != 0.0, axis=1)
+        free = zero & (regime == REGIME_ELASTIC)
+        if p.k == 0.0:
+            # the cap at the origin (X = R k = 0, no cohesion) leaves no elastic domain: from
+            # the stress-free state every compression is cap loading. The derivative there
+            # depends on the direction; the one of hydrostatic compression is returned.
+            origin = free & (X_n <= p.x_min) & (xi_tr == 0.0) & (t_tr == 0.0)
+            idx = np.flatnonzero(origin)
+            if idx.size:
+                tiny = np.full(idx.size, 1e-12 * max(self.E, 1.0))
+                ret, _, _ = cap_return(tiny, np.zeros(idx.size), X_n[idx], K, G, p)
+                sub = Trial(tr.i1[idx], tr.t[idx], tr.s[idx], tr.n[idx], tr.ncomp)
+                _, tangent[idx] = assemble(sub, tr.i1[idx], ret.ratio, ret.a, K, G)
+        held = free & (t_tr > 0)
+        if not held.any():
+            return
+        prev = np.asarray(previous).astype(np.int64)
+        for code in (REGIME_CONE, REGIME_CAP, REGIME_CORNER):
+            sel = held & (prev == code)
+            if code == REGIME_CAP:
+                sel &= xi_tr > L_n
+            idx = np.flatnonzero(sel)
+            if not idx.size:
+                continue
+            if code == REGIME_CONE:
+                ret = cone_return(xi_tr[idx], t_tr[idx], K, G, p.alpha, p.k)
+            elif code == REGIME_CAP:
+                ret, _, _ = cap_return(
+                    xi_tr[idx], t_tr[idx], X_n[idx], K, G, p, dX=np.zeros(idx.size)
+                )
+            else:
+                ret, _ = corner_return(xi_tr[idx], t_tr[idx], X_n[idx], K, G, p)
+            sub = Trial(tr.i1[idx], tr.t[idx], tr.s[idx], tr.n[idx], tr.ncomp)
+            _, tangent[idx] = assemble(sub, tr.i1[idx], ret.ratio, ret.a, K, G)
+            regime[idx] = code
 
     def __repr__(self) -> str:
         return (

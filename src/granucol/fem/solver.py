@@ -2,8 +2,10 @@
 
 Each load increment solves equilibrium ``f_int(u) - f_ext(t) = wall forces``
 with the material's algorithmic tangent (quadratic convergence), a
-backtracking line search on the residual norm, automatic cut-back of the
-increment on failure and growth after easy increments. Non-convergence
+backtracking line search on a merit (the free residual norm and the
+violation of the current constraint set, so it also guards the iterations
+in which the contact set changes), automatic cut-back of the increment on
+failure and growth after easy increments. Non-convergence
 never returns a number silently: past the minimum increment the solve stops
 with a message and keeps every converged step.
 
@@ -87,7 +89,7 @@ class SolverOptions:
     max_line_search: int = 6
     linear_solver: str = "auto"
     chatter_tol: float = 1e-9
-    tangent_floor: float = 1e-6
+    tangent_floor: float = 1e-4
     tangent: str = "material"
     tangent_step: float = 1e-8
 
@@ -278,6 +280,7 @@ class System:
         self.slot_z = np.concatenate(zs) if zs else np.zeros(0, dtype=np.int64)
         self.slot_owner = np.concatenate(owner) if owner else np.zeros(0, dtype=np.int64)
         self.c_scale = 0.0  # contact scaling, set from the first stiffness
+        self.k_scale = 0.0  # stiffness scale of the line-search merit (N/mm), likewise
         el = getattr(problem.material, "elastic_tangent", None)
         self._d_el = np.asarray(el(4), dtype=float) if callable(el) else None
         self._d_el_norm = float(np.abs(self._d_el).max()) if self._d_el is not None else 0.0
@@ -376,6 +379,11 @@ class System:
         ``opts.tangent_floor`` of the elastic one) the matrix uses
         ``tangent_floor * D_elastic``. Residuals are untouched, so the
         converged solution is the same; only the rate near such points drops.
+        The default 1e-4 (was 1e-6): a node held only by apex points (the
+        bottom wall corner of the mobilization test, an element 0.5 mm wide on
+        the 75 x 25 mesh) otherwise gets Newton steps of 1e2-1e3 mm that the
+        line search can only reject; 1e-4 halves the time of that run, 0.1
+        is too stiff (the first increment fails).
         """
         if self._d_el is None:
             return tangent
@@ -604,9 +612,12 @@ class _Newton:
         exact = sys.wall is not None and sys.wall.method == "exact"
         self._u = u
         ev = sys.evaluate(u, start, self.t)
-        if sys.c_scale == 0.0 and sys.wall_nodes.size:
+        if sys.k_scale == 0.0:
             K0 = sys.asm.stiffness(ev.tangent)
-            sys.c_scale = float(np.mean(K0.diagonal()[sys.wr]))
+            diag = np.abs(K0.diagonal())
+            sys.k_scale = float(np.mean(diag)) if diag.size else 0.0
+            if sys.c_scale == 0.0 and sys.wall_nodes.size:
+                sys.c_scale = float(np.mean(K0.diagonal()[sys.wr]))
         lam_n = lam_t = np.zeros(status.size)
         for it in range(opts.max_iterations + 1):
             self._u = u
@@ -668,12 +679,15 @@ class _Newton:
             u_try = u + du
             self._u = u_try
             ev_new = sys.evaluate(u_try, start, self.t)
-            penalty = sys.wall is not None and sys.wall.method == "penalty"
-            # penalty: the residual is a function of u alone, a merit at any status
-            if opts.line_search and it > 0 and (penalty or not set_changed):
+            # the merit adds to the free residual the violation of the constraints of the
+            # current set (a stuck node away from its position, a closed node off the wall, a
+            # platen not yet at its value): a merit also right after a change of the contact
+            # set, which the Newton step closes exactly, so the full step is not taken blind
+            # there (penalty: the residual is a function of u alone, a merit at any status)
+            if opts.line_search and it > 0:
                 r_try = self._merit(ev_new, status, u_try)
                 best = (r_try, 1.0, ev_new, u_try)
-                r0 = rnorm
+                r0 = self._merit_value(rnorm, du_c)
                 a = 1.0
                 for _ in range(opts.max_line_search):
                     if best[0] <= (1.0 - 1e-4 * best[1]) * r0 or r0 == 0.0:
@@ -702,7 +716,12 @@ class _Newton:
     def _merit(self, ev, status, u) -> float:
         self._u = u
         res, _, mask, _ = self._residual_and_matrix(ev, status, need_matrix=False)
-        return float(np.linalg.norm(res[~mask]))
+        return self._merit_value(float(np.linalg.norm(res[~mask])), self._targets(u, status, mask))
+
+    def _merit_value(self, rnorm: float, gap: np.ndarray) -> float:
+        """``sqrt(||r_free||^2 + (k ||gap||)^2)``, k the mean diagonal stiffness (N/mm)."""
+        k = self.sys.k_scale
+        return float(np.hypot(rnorm, k * np.linalg.norm(gap)))
 
     def _finish(self, u, ev, status, lam_n, lam_t, extra) -> SolverState:
         sys, start = self.sys, self.start
