@@ -100,7 +100,7 @@ def print_written(outputs: Outputs) -> None:
 def console():
     from rich.console import Console
 
-    return Console(stderr=False, highlight=False, soft_wrap=True)
+    return Console(stderr=False, highlight=False, soft_wrap=True, markup=False)
 
 
 def progress(disable: bool):

@@ -96,12 +96,14 @@ def fem_figures(case, result) -> dict:
     fig, ax = _figure()
     curve = result.curve()
     force = np.asarray(curve["loading_force"])
-    ax.plot(np.abs(curve["top_displacement"]), force, "-o", ms=3, label="top displacement")
-    ax.plot(np.abs(curve["bottom_displacement"]), force, "-s", ms=3,
+    push = 1.0 if direction == "down" else -1.0  # displacement counted in the push direction
+    ax.plot(push * np.asarray(curve["top_displacement"]), force, "-o", ms=3,
+            label="top displacement")
+    ax.plot(push * np.asarray(curve["bottom_displacement"]), force, "-s", ms=3,
             label="bottom displacement")
     ax.axhline(result.force, color="r", ls=":", label=f"F_mob = {result.force:.4g} N")
     ax.axhline(sigma_j * column.area, color="k", ls="--", label="Janssen F_mob")
-    ax.set_xlabel("|displacement| [mm]")
+    ax.set_xlabel(f"displacement in the push direction ({direction}) [mm]")
     ax.set_ylabel("loading force [N]")
     ax.set_title("Fig 4.16: load-displacement at the top and the bottom")
     ax.grid(True, alpha=0.3)
