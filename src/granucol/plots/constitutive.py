@@ -11,14 +11,11 @@ from typing import Any
 
 import numpy as np
 
+from granucol.plots import pyplot
+
 
 def _figure(**kwargs: Any):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(**kwargs)
+    return pyplot().subplots(**kwargs)
 
 
 def meridional(result: Any, material: Any, title: str = "", n_caps: int = 6):

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from granucol.plots import pyplot
+
 FIELD_LABELS = {
     "sigma_r": r"$\sigma_r$ [MPa]",
     "sigma_theta": r"$\sigma_\theta$ [MPa]",
@@ -29,12 +31,7 @@ FIG_NUMBERS = {
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def long_column_fields(comparison: dict[str, Any]) -> dict[str, Any]:

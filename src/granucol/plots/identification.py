@@ -10,15 +10,11 @@ from typing import Any
 
 import numpy as np
 
+from granucol.plots import figure
+
 
 def _figure(figsize=(6.0, 4.2)):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=figsize, constrained_layout=True)
-    return fig, ax
+    return figure(figsize)
 
 
 def _band(ax, x, y, se, label: str, color: str | None = None) -> None:

@@ -4,15 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from granucol.plots import figure
+
 
 def _figure(figsize=(6.0, 4.2)):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=figsize, constrained_layout=True)
-    return fig, ax
+    return figure(figsize)
 
 
 def stress_profile(dataset):

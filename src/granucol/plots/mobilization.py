@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from granucol.plots import figure
+
 
 def _figure(figsize=(6.2, 4.3)):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=figsize, constrained_layout=True)
+    return figure(figsize)
 
 
 def measurements_vs_length(data, fit, case_curve, fit_curve, lengths, support):
