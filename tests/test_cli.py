@@ -76,6 +76,9 @@ def test_design_spring_json(cli_json):
      (["design-spring", "--safety-factor", "0.5"], "--safety-factor"),
      (["mobilize", "--method", "magic"], "--method"),
      (["mobilize", "--method", "janssen", "--mu-range", "0.3"], "--mu-range"),
+     (["mobilize", "--method", "janssen", "--mu-range", "0.5,0.2"], "--mu-range"),
+     (["mobilize", "--method", "janssen", "--phi-range", "30,95"], "--phi-range"),
+     (["mobilize", "--method", "fem", "--mu-range", "0.2,0.4"], "--mu-range"),
      (["janssen", "--no-such-option"], "--no-such-option")],
 )
 def test_bad_options_exit_2(cli, args, field):

@@ -143,3 +143,21 @@ def test_fourier_bessel_k_profile_reproduces_the_elastic_fem(reference):
     # the K(z) improvement (chapter 3) in the slice equation, and the FE contact solution
     fb = mobilization.fourier_bessel_mobilization(_case())
     assert fb["sigma_load"] == pytest.approx(reference.sigma_load, rel=1e-2)
+
+
+@pytest.mark.parametrize("model", ["cap", "drucker-prager"])
+def test_plastic_mobilization_is_linear_in_the_support_and_balanced(model):
+    over = {"material.model": model, "mesh.nr": 6, "mesh.nz": 10}
+    high = mobilization.fem_mobilization(_case(**over))
+    low = mobilization.fem_mobilization(_case(**{**over, "loading.support": 0.002}))
+    # cohesionless cone with the cap at the origin: no stress scale, so positively homogeneous
+    assert low.sigma_load / high.sigma_load == pytest.approx(0.2, rel=5e-3)
+    assert high.force_balance_error < 1e-8 and high.rigid_ratio >= mobilization.RIGID_RATIO
+    janssen = mobilization.janssen_mobilization(_case(**over))["sigma_load"]
+    if model == "cap":
+        # the associated cap has K0 ~ 0.33 < nu/(1-nu): less wall pressure, less friction
+        assert 0.5 < high.sigma_load / janssen < 0.9
+    else:
+        # the cone is not reached at these stresses: Drucker-Prager behaves elastically
+        elastic = mobilization.fem_mobilization(_case(**{**over, "material.model": "elastic"}))
+        assert high.sigma_load == pytest.approx(elastic.sigma_load, rel=1e-6)

@@ -146,3 +146,40 @@ def test_study_cli_json(cli, tmp_path):
 def test_study_cli_bad_input(cli, tmp_path, args):
     code, out, err = cli(*args, "--scheduler", "inline", "--out", str(tmp_path / "o"), "--json")
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+
+
+def test_lognormal_montecarlo_matches_closed_form_quantiles():
+    case = load_case().with_overrides({"uncertainty.parameters": {
+        "loading.support": {"distribution": "lognormal", "mean": "0.010 MPa",
+                            "std": "0.003 MPa"}}})
+    samples = studies.montecarlo_samples(case, n=20000, seed=3)
+    values = np.array([s.overrides["loading.support"] for s in samples])
+    s2 = math.log1p(0.3**2)
+    exact = stats.lognorm(s=math.sqrt(s2), scale=0.010 * math.exp(-s2 / 2))
+    for q in (0.05, 0.5, 0.95):
+        assert np.quantile(values, q) == pytest.approx(exact.ppf(q), rel=0.02)
+
+
+def test_non_converging_sample_is_recorded_not_fatal(monkeypatch):
+    from granucol.errors import ConvergenceError
+
+    def flaky(case):
+        if case.column.length > 200:
+            raise ConvergenceError("no convergence at t = 0.5")
+        return {"sigma_load": 1.0, "force": 2.0}
+
+    monkeypatch.setitem(studies.METHODS, "flaky", flaky)
+    samples = studies.sweep_samples({"column.length": [150.0, 225.0]})
+    result = studies.run_study("sweep", "flaky", load_case(), samples, scheduler="inline")
+    assert result.outputs[0]["ok"] and not result.outputs[1]["ok"]
+    assert "no convergence" in result.outputs[1]["error"]
+
+
+@pytest.mark.parametrize("args", [["--seed", "-1"], ["--seed", str(2**64)],
+                                  ["--samples", "99999999999"],
+                                  ["--set", "uncertainty.seed=-3"]])
+def test_bad_seeds_and_counts_exit_2(cli, tmp_path, args):
+    code, out, err = cli("study", "montecarlo", *args, "--scheduler", "inline", "--out",
+                         str(tmp_path / "o"), "--json")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

@@ -26,7 +26,7 @@ import numpy as np
 from scipy import stats
 
 from granucol.cases import Case, dimension_of, validate_case
-from granucol.errors import InputError
+from granucol.errors import ConvergenceError, InputError
 from granucol.io import write_json
 from granucol.units import to_internal
 
@@ -93,8 +93,25 @@ class Sample:
         return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
+MAX_SEED = 2**63 - 1
+MAX_SAMPLES = 10_000_000
+
+
+def check_seed(seed: int, field: str = "--seed") -> int:
+    if isinstance(seed, bool) or not 0 <= seed <= MAX_SEED:
+        raise InputError(f"must be an integer in [0, 2^63 - 1], got {seed}", field=field)
+    return int(seed)
+
+
+def check_samples(n: int, field: str = "--samples") -> int:
+    if not 2 <= n <= MAX_SAMPLES:
+        raise InputError(f"must lie in [2, {MAX_SAMPLES}], got {n}", field=field)
+    return int(n)
+
+
 def _sample_seed(seed: int, index: int) -> int:
-    return int(np.random.SeedSequence(seed, spawn_key=(index,)).generate_state(1)[0])
+    return int(np.random.SeedSequence(check_seed(seed), spawn_key=(index,))
+               .generate_state(1)[0]) & MAX_SEED
 
 
 def parse_vary(items: Iterable[str]) -> dict[str, list[float | str]]:
@@ -204,10 +221,8 @@ def correlation_matrix(case: Case, keys: Sequence[str]) -> np.ndarray:
 
 def montecarlo_samples(case: Case, n: int | None = None, seed: int | None = None) -> list[Sample]:
     """Samples of the declared distributions; correlations by a Gaussian copula."""
-    n = case.uncertainty.samples if n is None else n
-    seed = case.uncertainty.seed if seed is None else seed
-    if n < 2:
-        raise InputError(f"must be >= 2, got {n}", field="--samples")
+    n = check_samples(case.uncertainty.samples if n is None else n)
+    seed = check_seed(case.uncertainty.seed if seed is None else seed)
     margs = marginals(case)
     keys = [m.key for m in margs]
     chol = np.linalg.cholesky(correlation_matrix(case, keys))
@@ -232,9 +247,9 @@ def sobol_samples(case: Case, n: int | None = None, seed: int | None = None):
     """Sobol' (Saltelli) design of SALib: N (D + 2) samples for first and total indices."""
     from SALib.sample import sobol as sobol_sample
 
-    n = case.uncertainty.samples if n is None else n
-    seed = case.uncertainty.seed if seed is None else seed
-    if n < 2 or n & (n - 1):
+    n = check_samples(case.uncertainty.samples if n is None else n)
+    seed = check_seed(case.uncertainty.seed if seed is None else seed)
+    if n & (n - 1):
         raise InputError(f"must be a power of 2 (>= 2) for Sobol' sequences, got {n}",
                          field="--samples")
     problem = sobol_problem(case)
@@ -254,8 +269,8 @@ def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str
 
     ``seed`` is recorded with the sample (and is part of its resume key); the
     analyses themselves are deterministic. An input that the analysis rejects
-    (e.g. a sampled nu >= 0.5) is recorded as a failed sample with its message
-    instead of stopping the study.
+    (e.g. a sampled nu >= 0.5) or a calculation that does not converge is
+    recorded as a failed sample with its message instead of stopping the study.
     """
     try:
         case = validate_case(base).with_overrides(dict(overrides))
@@ -265,6 +280,8 @@ def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str
         if exc.field == "--method":
             raise
         return {"ok": False, "error": str(exc)}
+    except ConvergenceError as exc:  # one sample that does not converge must not end a study
+        return {"ok": False, "error": f"no convergence: {exc}"}
 
 
 @dataclass

@@ -311,6 +311,20 @@ class Uncertainty(_Section):
     parameters: dict[str, Distribution] = {}
     correlation: list[Correlation] = []
 
+    @field_validator("seed")
+    @classmethod
+    def _seed(cls, value: int) -> int:
+        if not 0 <= value <= 2**63 - 1:
+            raise ValueError(f"must be an integer in [0, 2^63 - 1], got {value}")
+        return value
+
+    @field_validator("samples")
+    @classmethod
+    def _samples(cls, value: int) -> int:
+        if not 2 <= value <= 10_000_000:
+            raise ValueError(f"must lie in [2, 10000000], got {value}")
+        return value
+
 
 class FEMesh(_Section):
     """FE mesh (granucol fem): elements in r and z (None: the problem's thesis default),

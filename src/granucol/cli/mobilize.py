@@ -49,8 +49,14 @@ def _range(text: str | None, name: str, dimension: str) -> tuple[float, float] |
     parts = [p for p in text.split(",") if p.strip()]
     if len(parts) != 2:
         raise InputError(f"expected LOW,HIGH, got {text!r}", field=name)
-    values = tuple(quantity_option(p, dimension, name) for p in parts)
-    return (float(values[0]), float(values[1]))  # type: ignore[arg-type]
+    low, high = (float(quantity_option(p, dimension, name)) for p in parts)  # type: ignore[arg-type]
+    if low > high:
+        raise InputError(f"LOW must not exceed HIGH, got {text!r}", field=name)
+    if dimension == "angle" and not (0.0 <= low and high < 90.0):
+        raise InputError(f"angles must lie in [0, 90) deg, got {text!r}", field=name)
+    if dimension != "angle" and low < 0:
+        raise InputError(f"must be >= 0, got {text!r}", field=name)
+    return (low, high)
 
 
 def janssen_studies(c, supports=None, lengths=None):
@@ -121,14 +127,16 @@ def mobilize_command(
         raise InputError(f"must be one of {', '.join(METHODS)}, got {method!r}",
                          field="--method")
     _check_fem_options(control, contact, tolerance)
+    ranges = {"mu_range": _range(mu_range, "--mu-range", "dimensionless"),
+              "k_range": _range(k_range, "--k-range", "dimensionless"),
+              "phi_range": _range(phi_range, "--phi-range", "angle")}
+    if method not in ("janssen", "both") and any(ranges.values()):
+        raise InputError("bounds are a Janssen result: use --method janssen or both",
+                         field="--mu-range" if mu_range else ("--k-range" if k_range
+                                                               else "--phi-range"))
     results: dict = {}
     if method in ("janssen", "both"):
-        results["janssen"] = mobilization.janssen_mobilization(
-            c,
-            mu_range=_range(mu_range, "--mu-range", "dimensionless"),
-            k_range=_range(k_range, "--k-range", "dimensionless"),
-            phi_range=_range(phi_range, "--phi-range", "angle"),
-        )
+        results["janssen"] = mobilization.janssen_mobilization(c, **ranges)
     if method == "fourier-bessel":
         results["fourier-bessel"] = mobilization.fourier_bessel_mobilization(c)
     fem_result = None

@@ -120,7 +120,7 @@ def sweep_command(
     for key, values in grid.items():  # validate every value before any work
         for v in values:
             c.with_overrides({key: v})
-    s = c.uncertainty.seed if seed is None else seed
+    s = studies.check_seed(c.uncertainty.seed if seed is None else seed)
     samples = studies.sweep_samples(grid, seed=s)
     folder, result = _execute("sweep", method, c, samples, out, scheduler, workers, fresh,
                               as_json, s, extra={"vary": grid})
@@ -153,7 +153,7 @@ def montecarlo_command(
         raise InputError(f"must lie in (0, 1), got {probability:g}", field="--probability")
     if not 0 < confidence < 1:
         raise InputError(f"must lie in (0, 1), got {confidence:g}", field="--confidence")
-    s = c.uncertainty.seed if seed is None else seed
+    s = studies.check_seed(c.uncertainty.seed if seed is None else seed)
     sample_list = studies.montecarlo_samples(c, samples, s)
     folder, result = _execute("montecarlo", method, c, sample_list, out, scheduler, workers,
                               fresh, as_json, s)
@@ -184,7 +184,7 @@ def sobol_command(
     """Sobol' first-order and total indices of the mobilization force (SALib)."""
     c = resolve_case(case, set_)
     _check_common(method, workers)
-    s = c.uncertainty.seed if seed is None else seed
+    s = studies.check_seed(c.uncertainty.seed if seed is None else seed)
     problem, sample_list = studies.sobol_samples(c, samples, s)
     folder, result = _execute("sobol", method, c, sample_list, out, scheduler, workers, fresh,
                               as_json, s, extra={"problem": problem})
