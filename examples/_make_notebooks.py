@@ -1,5 +1,6 @@
-import sys
+"""Writes the example notebooks (run: python examples/_make_notebooks.py); the tests execute them."""
 import nbformat as nbf
+
 
 def notebook(path, cells):
     nb = nbf.v4.new_notebook()
@@ -106,7 +107,7 @@ notebook("examples/04-fem-mobilization-uncertainty.ipynb", [
         "bottom support stress, pushed by a rigid platen until it slides as a rigid body. Here "
         "on a coarse elastic mesh so that it runs in seconds; the reference analysis is "
         "`granucol mobilize` (75 x 25, cap)."),
- ("code", "import numpy as np\n\n"
+ ("code", ""
           "from granucol import load_case, mobilization, studies\n\n"
           "case = load_case('alumina-pmma-scatter').with_overrides(\n"
           "    {'material.model': 'elastic', 'mesh.nr': 8, 'mesh.nz': 16})\n"
