@@ -108,6 +108,8 @@ def progress(disable: bool):
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+    # no bar where nobody watches (pipes, CI): rich would still print a newline at the end
+    disable = disable or not sys.stderr.isatty()
     return Progress(
         TextColumn("{task.description}"),
         BarColumn(),
