@@ -106,14 +106,20 @@ def console():
 def progress(disable: bool):
     """A rich progress bar on stderr (disabled for --json)."""
     from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
 
     # no bar where nobody watches (pipes, CI): rich would still print a newline at the end
     disable = disable or not sys.stderr.isatty()
     return Progress(
         TextColumn("{task.description}"),
         BarColumn(),
-        TextColumn("{task.completed}/{task.total}"),
+        MofNCompleteColumn(),  # "n/?" while the total is unknown (an FEM run's steps)
         TimeRemainingColumn(),
         console=Console(stderr=True),
         disable=disable,
