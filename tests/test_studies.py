@@ -183,3 +183,36 @@ def test_bad_seeds_and_counts_exit_2(cli, tmp_path, args):
                          str(tmp_path / "o"), "--json")
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_killed_study_resumes_without_recomputing(tmp_path):
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    lengths = ",".join(f"{x}mm" for x in range(60, 240, 10))  # 18 Fourier-Bessel samples
+    argv = [sys.executable, "-c", "from granucol.cli import main; main()", "study", "sweep",
+            "--method", "fourier-bessel", "--vary", f"column.length={lengths}",
+            "--scheduler", "inline", "--out", str(tmp_path), "--json"]
+    store = tmp_path / "samples-sweep-fourier-bessel"
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(store.glob("*.json"))) < 4:
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = len(list(store.glob("*.json")))
+    assert 4 <= finished < 18
+    assert not list(tmp_path.glob("*.nc"))  # the dataset is written only at the end
+    starts = []
+    case = load_case()
+    samples = studies.sweep_samples(studies.parse_vary([f"column.length={lengths}"]))
+    resumed = studies.run_study("sweep", "fourier-bessel", case, samples, store=store,
+                                scheduler="inline", on_progress=lambda d, t: starts.append(d))
+    assert starts[0] >= finished  # nothing already stored is computed again
+    fresh = studies.run_study("sweep", "fourier-bessel", case, samples, scheduler="inline")
+    np.testing.assert_array_equal(resumed.column("force"), fresh.column("force"))
+    assert json.loads(next(store.glob("*.json")).read_text())["result"]["ok"]
