@@ -216,3 +216,18 @@ def test_killed_study_resumes_without_recomputing(tmp_path):
     fresh = studies.run_study("sweep", "fourier-bessel", case, samples, scheduler="inline")
     np.testing.assert_array_equal(resumed.column("force"), fresh.column("force"))
     assert json.loads(next(store.glob("*.json")).read_text())["result"]["ok"]
+
+
+def test_same_study_on_an_existing_dask_scheduler():
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    case = load_case()
+    samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0]})
+    inline = studies.run_study("sweep", "janssen", case, samples, scheduler="inline")
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        remote = studies.run_study("sweep", "janssen", case, samples,
+                                   scheduler=cluster.scheduler_address)
+    np.testing.assert_array_equal(inline.column("force"), remote.column("force"))
