@@ -19,7 +19,7 @@ from granucol import janssen
 from granucol.errors import InputError
 
 __all__ = ["MobilizationFit", "Measurements", "fit_measurements", "fourier_bessel_mobilization",
-           "janssen_mobilization",
+           "janssen_curves", "janssen_mobilization",
            "read_measurements"]
 
 
@@ -61,6 +61,25 @@ def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict
     return result
 
 
+
+
+def janssen_curves(case, supports=None, lengths=None):
+    """Janssen lines of Figs 6.20 (against the support stress) and 6.21 (against L).
+
+    Defaults: 13 supports up to 1.2 times the case's (at least 0.012 MPa) and 46 lengths up to
+    225 mm (or the case's length). Returns (supports, sigma_load, lengths, sigma_load).
+    """
+    column = janssen.column_from_case(case)
+    direction = case.loading.direction
+    supports = (np.linspace(0.0, max(0.012, 1.2 * case.loading.support), 13)
+                if supports is None else np.asarray(supports, dtype=float))
+    lengths = (np.linspace(0.0, max(225.0, case.column.length), 46)
+               if lengths is None else np.asarray(lengths, dtype=float))
+    vs_support = np.array([column.mobilization_stress(s, case.column.length, direction)
+                           for s in supports])
+    vs_length = np.array([column.mobilization_stress(case.loading.support, x, direction)
+                          for x in lengths])
+    return supports, vs_support, lengths, vs_length
 
 
 def fourier_bessel_mobilization(case) -> dict:
@@ -356,13 +375,7 @@ class _MobilizationRun:
         self.case, self.control = case, control
         self.direction = case.loading.direction
         self.mesh = mesh_from_case(case, case.column.length, MOBILIZATION_MESH)
-        self.material = material_of(case)
-        if hasattr(self.material, "apex_stiffness"):
-            # a cohesionless apex has no stiffness; keep the stress-free points solvable
-            import dataclasses
-
-            if dataclasses.is_dataclass(self.material) and self.material.apex_stiffness == 0:
-                self.material = dataclasses.replace(self.material, apex_stiffness=1e-6)
+        self.material = material_of(case)  # zero apex tangents: the solver's tangent floor
         support = case.loading.support
         hold = Face.traction(support, ramp=False)
         if control == "displacement":
@@ -451,7 +464,7 @@ def fem_mobilization(
     import time
 
     from granucol.errors import ConvergenceError
-    from granucol.fem.results import nodal_stress, wall_profile
+    from granucol.fem.results import face_section, wall_profile
 
     start_time = time.perf_counter()
     if not 0 < tolerance < 0.1:
@@ -568,10 +581,9 @@ def fem_mobilization(
         steps_out.append(rec)
     force = rec.loaded_force
     wall = wall_profile(run.system, step_at)
-    nodal = nodal_stress(run.system, onset_state.stress)
-    face = run.system.top_nodes if run.direction == "down" else run.system.bottom_nodes
-    surface = {"r": run.mesh.nodes[face, 0],
-               "sigma_z": -nodal[face, 1]}  # compression-positive
+    loaded = face_section(run.system, onset_state.stress,
+                          "top" if run.direction == "down" else "bottom")
+    surface = {"r": loaded["r"], "sigma_z": loaded["sigma_z"]}
     wall_out = {k: wall[k] for k in ("z", "sigma_r", "tau", "status", "slip", "u_z",
                                      "normal_force", "friction_force")}
     return FemMobilization(

@@ -57,7 +57,7 @@ def _fmt(value: float, digits: int = 5) -> str:
 
 def janssen_section(case: Case, quick: bool = False) -> Section:
     from granucol import janssen
-    from granucol.mobilization import janssen_mobilization
+    from granucol.mobilization import janssen_curves, janssen_mobilization
     from granucol.plots import janssen as jplots
 
     ds = janssen.profile(case)
@@ -69,12 +69,8 @@ def janssen_section(case: Case, quick: bool = False) -> Section:
         f"surcharge {case.loading.surcharge:g} MPa (eqs 2.12-2.14).",
     )
     sec.figures.append(("Fig 2.9: Janssen stresses along the depth", jplots.stress_profile(ds)))
-    supports = np.array([0.002, 0.006, 0.010])
-    vs_s = [column.mobilization_stress(s, case.column.length, case.loading.direction)
-            for s in supports]
-    lengths = np.linspace(0.0, 250.0, 51)
-    vs_l = [column.mobilization_stress(case.loading.support, x, case.loading.direction)
-            for x in lengths]
+    supports, vs_s, lengths, vs_l = janssen_curves(case, [0.002, 0.006, 0.010],
+                                                   np.linspace(0.0, 250.0, 51))
     sec.figures.append(("Fig 6.20 (Janssen line): mobilization stress vs support stress",
                         jplots.mobilization_lines(supports, vs_s, "support stress [MPa]",
                                                   f"L = {case.column.length:g} mm")))

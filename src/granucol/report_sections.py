@@ -143,7 +143,7 @@ def fem_long_column_section(case: Case, quick: bool = False) -> Section:
 def fem_uniaxial_section(case: Case, quick: bool = False) -> Section:
     from granucol.fem import solve
     from granucol.fem.problems import MEASURED_LOADING_END_STRESS, uniaxial_strain
-    from granucol.fem.results import loading_end_sigma_z_mean, summary
+    from granucol.fem.results import face_section, loading_end_sigma_z_mean, summary
     from granucol.plots import fem as fplots
 
     c = case.with_overrides({"mesh.nr": 10, "mesh.nz": 12}) if quick else case
@@ -154,14 +154,8 @@ def fem_uniaxial_section(case: Case, quick: bool = False) -> Section:
         result = solve(setup.problem, setup.path)
         result.raise_if_failed()
         values[name] = loading_end_sigma_z_mean(result.system, result.last)
-        s = summary(result)
-        sys_ = result.system
-        from granucol.fem.results import nodal_stress
-
-        top = sys_.mesh.top_nodes
-        sn = nodal_stress(sys_, result.last.state.stress)
-        profiles[name] = {**s, "top": {"r": sys_.mesh.nodes[top, 0], "sigma_z": -sn[top, 1],
-                                       "sigma_r": -sn[top, 0]}}
+        profiles[name] = {**summary(result),
+                          "top": face_section(result.system, result.last.state.stress)}
     m = MEASURED_LOADING_END_STRESS
     sec = Section(
         "FEM uniaxial strain test (section 6.2, Figs 6.10-6.14)",

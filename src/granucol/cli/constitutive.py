@@ -20,6 +20,7 @@ from granucol.cli.common import (
     SetOption,
     console,
     emit,
+    print_written,
     quantity_option,
     resolve_case,
 )
@@ -148,8 +149,7 @@ def _finish(
                 f"{result.strain[i, 1]:10.4g} {result.I1[i]:10.4g} {result.sqrtJ2[i]:10.4g} "
                 f"{result.eps_v[i]:10.4g} {result.eps_v_plastic[i]:10.4g}  {result.regime[i]}"
             )
-        if outputs.written:
-            con.print("wrote: " + ", ".join(str(p) for p in outputs.written))
+        print_written(outputs)
 
     emit(payload, as_json, render)
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any
 
-import numpy as np
 import typer
 
 from granucol.cli import app
@@ -223,20 +222,6 @@ def _mesh_info(mesh: Any) -> dict[str, Any]:
     }
 
 
-def _top_section(result: Any) -> dict[str, np.ndarray]:
-    from granucol.fem.results import nodal_stress
-    from granucol.signs import compression_from_tension
-
-    sys_ = result.system
-    top = sys_.mesh.top_nodes
-    sn = nodal_stress(sys_, result.last.state.stress)
-    return {
-        "r": sys_.mesh.nodes[top, 0],
-        "sigma_z": compression_from_tension(sn[top, 1]),
-        "sigma_r": compression_from_tension(sn[top, 0]),
-    }
-
-
 @fem_app.command("uniaxial-strain")
 def uniaxial_strain_command(
     case: CaseOption = "alumina-pmma",
@@ -275,7 +260,7 @@ def uniaxial_strain_command(
     """The uniaxial strain test pushed by a rigid platen (Figs 6.10-6.14)."""
     from granucol.cases import MATERIAL_MODELS
     from granucol.fem.problems import MEASURED_LOADING_END_STRESS, uniaxial_strain
-    from granucol.fem.results import summary
+    from granucol.fem.results import face_section, summary
 
     c = resolve_case(case, set_)
     outputs = Outputs(out)
@@ -322,7 +307,7 @@ def uniaxial_strain_command(
         profiles = {}
         for name, (_, res) in runs.items():
             s = summary(res)
-            profiles[name] = {**s, "top": _top_section(res)}
+            profiles[name] = {**s, "top": face_section(res.system, res.last.state.stress)}
             _fem_outputs(outputs, res, f"uniaxial-strain-{name}", vtk, {"case": c.name})
         fig = fplots.uniaxial_strain(profiles, MEASURED_LOADING_END_STRESS)
         _save(outputs, "uniaxial_strain.png", fig)

@@ -18,6 +18,7 @@ from granucol.cli.common import (
     SetOption,
     console,
     emit,
+    print_written,
     quantity_option,
     resolve_case,
 )
@@ -70,8 +71,7 @@ def _finish(
         con = console()
         for line in lines:
             con.print(line, markup=False)
-        if outputs.written:
-            con.print("wrote: " + ", ".join(str(p) for p in outputs.written), markup=False)
+        print_written(outputs)
 
     emit(payload, as_json, render)
 

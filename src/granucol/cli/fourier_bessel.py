@@ -17,6 +17,7 @@ from granucol.cli.common import (
     SetOption,
     console,
     emit,
+    print_written,
     quantity_option,
     resolve_case,
 )
@@ -114,8 +115,7 @@ def fourier_bessel_command(
                 f"{it.index:>9d} {it.K.min():8.4f} {it.K.max():8.4f} "
                 f"{100 * err['max']:16.3f}% {100 * err['mean']:8.3f}%"
             )
-        if outputs.written:
-            con.print("wrote: " + ", ".join(str(p) for p in outputs.written))
+        print_written(outputs)
 
     emit(payload, as_json, render)
 

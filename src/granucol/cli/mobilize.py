@@ -59,20 +59,6 @@ def _range(text: str | None, name: str, dimension: str) -> tuple[float, float] |
     return (low, high)
 
 
-def janssen_studies(c, supports=None, lengths=None):
-    """Janssen lines of Figs 6.20 (vs support) and 6.21 (vs length)."""
-    column = janssen.column_from_case(c)
-    supports = np.linspace(0.0, max(0.012, 1.2 * c.loading.support), 13) if supports is None \
-        else np.asarray(supports)
-    lengths = np.linspace(0.0, max(225.0, c.column.length), 46) if lengths is None \
-        else np.asarray(lengths)
-    vs_support = np.array([column.mobilization_stress(s, c.column.length, c.loading.direction)
-                           for s in supports])
-    vs_length = np.array([column.mobilization_stress(c.loading.support, L, c.loading.direction)
-                          for L in lengths])
-    return supports, vs_support, lengths, vs_length
-
-
 def _check_fem_options(control: str, contact: str, tolerance: float) -> None:
     if control not in ("displacement", "force"):
         raise InputError(f"must be displacement or force, got {control!r}", field="--control")
@@ -177,7 +163,7 @@ def _write_outputs(outputs: Outputs, c, results: dict, fem_result) -> None:
     from granucol.plots import mobilization as mplots
 
     figures = {}
-    supports, vs_support, lengths, vs_length = janssen_studies(c)
+    supports, vs_support, lengths, vs_length = mobilization.janssen_curves(c)
     figures["fig6_20_mobilization_vs_support.png"] = jplots.mobilization_lines(
         supports, vs_support, "bottom support stress [MPa]",
         f"Mobilization stress, L = {c.column.length:g} mm")

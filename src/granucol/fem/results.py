@@ -80,6 +80,17 @@ def nodal_stress(system: System, stress: np.ndarray) -> np.ndarray:
     return out
 
 
+def face_section(system: System, stress: np.ndarray, face: str = "top") -> dict[str, np.ndarray]:
+    """Across the top (z = 0) or bottom face: r, sigma_z, sigma_r (compression-positive, nodal)."""
+    nodes = system.mesh.top_nodes if face == "top" else system.mesh.bottom_nodes
+    sn = nodal_stress(system, stress)
+    return {
+        "r": system.mesh.nodes[nodes, 0],
+        "sigma_z": compression_from_tension(sn[nodes, 1]),
+        "sigma_r": compression_from_tension(sn[nodes, 0]),
+    }
+
+
 def axis_profile(system: System, step: StepResult) -> dict[str, np.ndarray]:
     """On r = 0: z, sigma_z (compression-positive, nodal recovery) and u_z."""
     an = system.mesh.axis_nodes
