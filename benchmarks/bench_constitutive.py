@@ -1,13 +1,18 @@
-"""Cap updates per second over 10^5 points (numpy-vectorized implicit return).
+"""Material updates per second per core over 10^5 points: numpy reference and numba kernel.
 
 Run: ``python benchmarks/bench_constitutive.py [n_points]``. Prints timings; asserts nothing.
 Each point starts from a random admissible state (random cap position X in [0, 0.6] MPa,
 stress inside the cone and the cap) and gets a random strain increment, so all regimes
-(elastic, cone, cap, corner, apex) occur in one call.
+(elastic, cone, cap, corner, apex) occur in one call. Drucker-Prager and the cap run on the
+numpy path (``GRANUCOL_NUMBA=0``) and on the compiled kernel; the kernel is compiled (or
+loaded from numba's cache) before timing, and that first call is printed separately.
+Updates/s per core: points over the process CPU time of one call (best of ``repeat``; the
+kernel is single-threaded), with the wall-clock figure beside it (the machine may be shared).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -16,6 +21,7 @@ import numpy as np
 from granucol.cases import load_case
 from granucol.constitutive import from_case
 from granucol.constitutive.base import invariants
+from granucol.constitutive.plasticity import kernel_module
 
 
 def admissible(cap, rng, n):
@@ -36,7 +42,11 @@ def admissible(cap, rng, n):
     return s, np.column_stack([np.zeros(n), X, np.zeros(n)])
 
 
-def bench(model: str, n: int, repeat: int = 3) -> None:
+def _path(numba: bool) -> None:
+    os.environ["GRANUCOL_NUMBA"] = "1" if numba else "0"
+
+
+def bench(model: str, n: int, repeat: int = 5, numba: bool = False) -> None:
     case = load_case("alumina-pmma")
     mat = from_case(case, model)
     rng = np.random.default_rng(0)
@@ -45,20 +55,34 @@ def bench(model: str, n: int, repeat: int = 3) -> None:
     if "X" in mat.state_names:
         state[:, mat.state_index("X")] = cap_state[:, 1]
     de = rng.normal(size=(n, 4)) * rng.choice([1e-5, 1e-3, 1e-2], size=(n, 1))
-    best = np.inf
-    for _ in range(repeat):
+    _path(numba)
+    label = f"{model} ({'numba' if numba else 'numpy'})"
+    if numba:
         t0 = time.perf_counter()
-        _, st, _ = mat.update(stress, state, de)
-        best = min(best, time.perf_counter() - t0)
+        mat.update(stress[:1], state[:1], de[:1])
+        print(f"{label:>22}: first call (compile or cache load) {time.perf_counter() - t0:.2f} s")
+    cpu = wall = np.inf
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        _, st, _, _ = mat.update(stress, state, de)
+        cpu = min(cpu, time.process_time() - c0)
+        wall = min(wall, time.perf_counter() - t0)
     counts = np.bincount(st[:, -1].astype(int), minlength=5)
     print(
-        f"{model:>12}: {n} points in {best * 1e3:8.1f} ms -> {n / best:12.3e} updates/s "
-        f"(regimes elastic/cone/cap/corner/apex: {'/'.join(str(c) for c in counts)})"
+        f"{label:>22}: {n} points in {cpu * 1e3:7.1f} ms CPU -> {n / cpu:10.3e} updates/s "
+        f"per core (wall {n / wall:10.3e}/s; regimes elastic/cone/cap/corner/apex: "
+        f"{'/'.join(str(c) for c in counts)})"
     )
 
 
 if __name__ == "__main__":
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
-    for model in ("elastic", "drucker-prager", "cap"):
+    bench("elastic", n)
+    for model in ("drucker-prager", "cap"):
         bench(model, n)
+        _path(True)
+        if kernel_module() is not None:
+            bench(model, n, numba=True)
+        else:
+            print(f"{model:>22}: numba kernel not available (numba missing)")
     bench("cap-thesis", n // 10, repeat=1)

@@ -3,7 +3,7 @@
 Times the vectorized, exponentially scaled evaluation
 (:meth:`FourierBesselSolution.fields_arrays`, one matrix product per field)
 against a straightforward per-point loop over terms
-(:func:`granucol.fourier_bessel.fields_reference_loop`). The loop is timed on
+(``fields_reference_loop`` of ``tests/fourier_bessel_reference.py``). The loop is timed on
 a sub-grid and scaled to the full grid (it takes minutes there); pass
 ``--full-loop`` to run it on the whole grid. Prints, asserts nothing.
 
@@ -13,11 +13,17 @@ a sub-grid and scaled to the full grid (it takes minutes there); pass
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from granucol import fourier_bessel as fb
+
+# the per-point reference implementation lives with the tests that use it
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fourier_bessel_reference import fields_reference_loop  # noqa: E402
 
 
 def main() -> None:
@@ -66,7 +72,7 @@ def main() -> None:
         nrl = max(2, int(round(args.loop_points / nzl)))
         rl, zl = np.linspace(0, problem.radius, nrl), np.linspace(0, problem.length, nzl)
     t0 = time.perf_counter()
-    slow = fb.fields_reference_loop(solution, rl, zl)
+    slow = fields_reference_loop(solution, rl, zl)
     loop = time.perf_counter() - t0
     per_point = loop / (rl.size * zl.size)
     full = per_point * points

@@ -1,4 +1,8 @@
-"""Writes the example notebooks (run: python examples/_make_notebooks.py); the tests execute them."""
+"""Writes the example notebooks (run: python examples/_make_notebooks.py); the tests execute them.
+
+The notebooks choose no matplotlib backend, so that Jupyter shows their figures; the tests
+run them with MPLBACKEND=Agg.
+"""
 import nbformat as nbf
 
 
@@ -17,7 +21,7 @@ notebook("examples/01-spring-design-janssen.ipynb", [
         "sigma_z >= sigma_min everywhere, shows how wide the answer is over characteristic "
         "ranges of mu and K (EN 1991-4 style bounds), and inverts the design: how long a bed a "
         "given spring keeps compressed."),
- ("code", "import numpy as np\nimport matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n\n"
+ ("code", "import numpy as np\nimport matplotlib.pyplot as plt\n\n"
           "from granucol import janssen, load_case\n\n"
           "case = load_case('alumina-pmma').with_overrides({'column.length': '225 mm',\n"
           "                                                 'material.unit_weight': '0.69 g/cm^3'})\n"
@@ -52,7 +56,7 @@ notebook("examples/02-fourier-bessel-fields.ipynb", [
         "exact stresses of an elastic column whose wall carries the Janssen shear. Its wall "
         "ratio tau/sigma_r (mu_close) shows how far Janssen's assumption is from Coulomb's law, "
         "and the K(z) iteration of Fig 3.13 closes the gap."),
- ("code", "import numpy as np\nimport matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n\n"
+ ("code", "import numpy as np\nimport matplotlib.pyplot as plt\n\n"
           "from granucol import fourier_bessel as fb, load_case\n\n"
           "problem = fb.from_case(load_case('alumina-pmma'))\n"
           "solution = fb.solve(problem)\n"
@@ -82,7 +86,7 @@ notebook("examples/03-cap-triaxial.ipynb", [
  ("md", "# A Drucker-Prager cap at a material point: consolidation and a triaxial test\n\n"
         "The material update is a plain function on arrays of points (tension-positive, "
         "axisymmetric components rr, zz, tt, rz); the driver mixes stress and strain control."),
- ("code", "import numpy as np\nimport matplotlib\nmatplotlib.use('Agg')\n\n"
+ ("code", "import numpy as np\n\n"
           "from granucol import constitutive, load_case\n"
           "from granucol.constitutive import driver\n"
           "from granucol.plots import constitutive as cplots\n\n"
@@ -97,8 +101,8 @@ notebook("examples/03-cap-triaxial.ipynb", [
           "n = 5\n"
           "stress = np.zeros((n, 4)); state = material.initial_state(n)\n"
           "dstrain = np.tile([-1e-4, -5e-3, -1e-4, 0.0], (n, 1)) * np.linspace(0.2, 1, n)[:, None]\n"
-          "new_stress, new_state, tangent = material.update(stress, state, dstrain)\n"
-          "print(new_stress.round(6)); print(tangent.shape)"),
+          "new_stress, new_state, tangent, status = material.update(stress, state, dstrain)\n"
+          "print(new_stress.round(6)); print(tangent.shape, status)"),
 ])
 
 notebook("examples/04-fem-mobilization-uncertainty.ipynb", [

@@ -1,5 +1,6 @@
 import json
 import math
+import time
 from contextlib import redirect_stderr, redirect_stdout
 from io import StringIO
 
@@ -188,3 +189,192 @@ def test_fuzz_case_files(tmp_path_factory, entries, use_base, garbage, command):
     path = tmp_path_factory.mktemp("fuzz") / "case.toml"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     _assert_clean(*_invoke([*command, "--case", str(path), "--json"]))
+
+
+# ------------------------------------------- values: one number and one unit
+def test_percent_is_a_multiplier_for_mu(cli_json):
+    data = cli_json("janssen", "--set", "wall.mu=36 %", "--points", "11")
+    assert data["mu"] == pytest.approx(0.36)
+    # tau_w = mu sigma_r at every depth (eq 2.1): the friction really used is 0.36
+    for s_r, t_w in zip(data["sigma_r"], data["tau_w"], strict=True):
+        assert t_w == pytest.approx(0.36 * s_r)
+    assert cli_json("janssen", "--set", "wall.mu=0.36 ppm")["mu"] == pytest.approx(3.6e-7)
+
+
+@pytest.mark.parametrize(
+    ("value", "field", "words"),
+    [("column.length=9**9**9 mm", "column.length", "one number"),
+     ("column.length=2**2000 mm", "column.length", "one number"),
+     ("column.length=150 mm + 1 m", "column.length", "one number"),
+     ("column.length=37,5 mm", "column.length", "decimal comma"),
+     ("column.radius=150 %", "column.radius", "expected a length"),
+     ("material.cap.W=28 deg", "material.cap.W", "angle"),
+     ("material.phi=37 %", "material.phi", "expected an angle")],
+)
+def test_bad_values_exit_2_at_once_naming_the_key(cli, value, field, words):
+    started = time.perf_counter()
+    code, out, err = cli("janssen", "--set", value, "--json")
+    assert time.perf_counter() - started < 5.0
+    assert code == 2 and out == ""
+    assert err.startswith(f"error: {field}:") and words in err, err
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(number=st.sampled_from(["150", "1.5e2", ".15e3", "-2"]),
+       damage=st.sampled_from([" + 1 m", "**9**9", "**2000", ",5", " * 2", " (mm)", "e99999",
+                               " mm mm 3", "/0", " - 1 mm"]),
+       key=st.sampled_from(["column.length", "column.radius", "wall.mu", "material.E",
+                            "material.phi", "loading.support"]))
+def test_fuzz_damaged_values_exit_2(number, damage, key):
+    code, out, err = _invoke(["janssen", "--set", f"{key}={number}{damage} mm", "--json"])
+    assert code == 2 and out == "" and err.startswith(f"error: {key}:"), err
+
+
+# ---------------------------------------------------------------- wall regime
+@pytest.mark.parametrize("command", [["janssen"], ["mobilize", "--method", "janssen"],
+                                     ["design-spring"]], ids=" ".join)
+def test_rough_wall_warns_on_stderr_and_says_the_regime(cli, command):
+    code, out, err = cli(*command, "--set", "wall.mu=0.9", "--json")
+    assert code == 0
+    data = json.loads(out)  # stdout stays one JSON object
+    assert data["wall_regime"] == "internal-shear"
+    assert data["tan_phi"] == pytest.approx(math.tan(math.radians(37.0)))
+    assert err.startswith("warning: wall.mu = 0.9 exceeds tan(material.phi)")
+    code, out, err = cli(*command, "--json")
+    assert code == 0 and json.loads(out)["wall_regime"] == "wall-slip" and err == ""
+
+
+# ------------------------------------------------------ exit 2, not 1, at once
+def test_unwritable_out_exits_2_before_computing(cli, tmp_path, monkeypatch):
+    from granucol import janssen
+
+    def never(*args, **kwargs):
+        raise AssertionError("computed before checking --out")
+
+    monkeypatch.setattr(janssen, "profile", never)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    for out in (blocker / "sub", blocker):
+        code, stdout, err = cli("janssen", "--out", str(out), "--json")
+        assert code == 2 and stdout == "" and err.startswith("error: --out:"), err
+
+
+def test_unwritable_write_case_exits_2_before_fitting(cli, tmp_path, monkeypatch):
+    from granucol.identification import lab
+
+    def never(*args, **kwargs):
+        raise AssertionError("fitted before checking --write-case")
+
+    monkeypatch.setattr(lab, "fit_folder", never)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    code, _, err = cli("fit", "all", str(tmp_path), "--write-case", str(blocker / "c.toml"))
+    assert code == 2 and err.startswith("error: --write-case:"), err
+
+
+def test_write_failure_during_output_exits_2(tmp_path):
+    from granucol.cli.common import Outputs
+    from granucol.errors import InputError
+
+    outputs = Outputs(tmp_path / "out")
+
+    def failing(path):
+        raise PermissionError(13, "Permission denied")
+
+    with pytest.raises(InputError) as info:
+        outputs.write("x.csv", failing)
+    assert info.value.field == "--out"
+
+
+def test_huge_terms_exit_2_at_once(cli):
+    started = time.perf_counter()
+    code, _, err = cli("fourier-bessel", "--terms", "100000000", "--json")
+    assert code == 2 and err.startswith("error: --terms:") and "GiB" in err, err
+    code, _, err = cli("fourier-bessel", "--set", "fourier_bessel.terms=100000000", "--json")
+    assert code == 2 and err.startswith("error: fourier_bessel.terms:"), err
+    assert time.perf_counter() - started < 5.0
+
+
+def test_tiny_radius_fourier_bessel_no_overflow(cli):
+    # a decay length R / (2 mu K) far below any term: b_n, rho^2 must not overflow
+    code, out, err = cli("fourier-bessel", "--set", "column.radius=1e-300", "--json")
+    assert code == 0 and err == "", err
+    assert json.loads(out)["terms"] == 50
+
+
+# ------------------------------------------------- messages name their cause
+@pytest.mark.parametrize(("value", "field"), [("wall.mu=1000", "wall.mu"),
+                                              ("column.radius=0.001", "column.radius"),
+                                              ("column.length=1e6", "column.length")])
+def test_overflow_names_its_cause(cli, value, field):
+    code, _, err = cli("mobilize", "--method", "janssen", "--set", value, "--json")
+    assert code == 2 and err.startswith(f"error: {field}: the mobilization stress overflows")
+
+
+@pytest.mark.parametrize("text", ["a", "a,b", "0.3,b"])
+def test_range_that_is_not_a_number(cli, text):
+    code, _, err = cli("mobilize", "--method", "janssen", "--k-range", text, "--json")
+    assert code == 2 and err.startswith("error: --k-range:") and "not a number" in err, err
+
+
+def test_vary_with_a_wrong_unit_names_the_key(cli, tmp_path):
+    code, _, err = cli("mobilize", "study", "--method", "janssen", "--vary",
+                       "column.length=3kg", "--out", str(tmp_path / "s"), "--json")
+    assert code == 2 and err.startswith("error: column.length:"), err
+
+
+# ------------------------------------------------------------- case show
+@pytest.mark.parametrize("name", ["alumina-pmma", "alumina-pmma-humidity",
+                                  "alumina-pmma-scatter"])
+def test_case_show_prints_toml_that_loads_back(cli, tmp_path, name):
+    import tomllib
+
+    from granucol.cases import load_case
+
+    code, out, err = cli("case", "show", name, "--set", "column.length=22.5 cm")
+    assert code == 0, err
+    tomllib.loads(out)
+    path = tmp_path / "shown.toml"
+    path.write_text(out, encoding="utf-8")
+    assert load_case(path) == load_case(name, {"column.length": "22.5 cm"})
+    code, _, err = cli("janssen", "--case", str(path), "--json")
+    assert code == 0, err
+
+
+# ------------------------------------------------ no Python warnings leak
+@pytest.mark.parametrize("argv", [
+    ["fit", "all", "src/granucol/identification/data", "--calibrate-cap"],
+    ["janssen", "--set", "wall.mu=1e-300", "--set", "column.radius=1e-300"],
+    ["janssen", "--set", "loading.surcharge=1e12", "--set", "janssen.K=1e12"],
+    ["mobilize", "--method", "janssen", "--mu-range", "0,0.42", "--k-range", "1e-300,0.5"],
+    ["design-spring", "--set", "wall.mu=0", "--set", "material.unit_weight=1e-9"],
+    ["fourier-bessel", "--set", "column.radius=1e-300"],
+], ids=lambda a: " ".join(a[:2]))
+def test_successful_runs_print_no_python_warnings(cli, argv, tmp_path):
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")  # what the command line would print on stderr
+        code, out, err = cli(*argv, "--json")
+    assert code == 0, err
+    shown = [f"{w.category.__name__}: {w.message}" for w in caught
+             if not issubclass(w.category, DeprecationWarning | PendingDeprecationWarning)]
+    assert not shown and "Warning" not in err, shown
+
+
+def test_mobilize_fit_at_one_length_prints_no_rank_warning(cli, tmp_path):
+    import warnings
+
+    path = tmp_path / "one-length.csv"
+    path.write_text("length_mm,top_weight_N,mobilization_stress_MPa\n"
+                    "75,8.836,0.008986\n75,8.836,0.006521\n75,8.836,0.0071\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        code, out, err = cli("mobilize", "fit", str(path), "--json")
+    assert code == 0, err
+    assert not [w for w in caught if "Polyfit" in str(w.message)]
+    # one length, known support: mu K from sigma = s exp(2 mu K L / R) at the mean log ratio
+    data = json.loads(out)
+    support = 8.836 / (math.pi * 37.5**2)
+    log_ratio = sum(math.log(v / support) for v in (0.008986, 0.006521, 0.0071)) / 3
+    assert data["mu_K"] == pytest.approx(log_ratio * 37.5 / (2 * 75), rel=1e-6)

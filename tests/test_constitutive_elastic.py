@@ -54,7 +54,7 @@ def test_uniaxial_strain_gives_constrained_modulus():
     stress = np.zeros((n, 4))
     dstrain = np.zeros((n, 4))
     dstrain[:, 1] = -0.01 * np.arange(1, n + 1)
-    new, state, tangent = mat.update(stress, mat.initial_state(n), dstrain)
+    new, state, tangent, _ = mat.update(stress, mat.initial_state(n), dstrain)
     np.testing.assert_allclose(new[:, 1], mat.M * dstrain[:, 1])
     np.testing.assert_allclose(new[:, 0] / new[:, 1], mat.nu / (1 - mat.nu))  # K0 = nu/(1-nu)
     assert tangent.shape == (n, 4, 4)
@@ -68,10 +68,10 @@ def test_update_does_not_modify_inputs_and_is_linear():
     dstrain = rng.normal(size=(5, 6)) * 1e-3
     state = mat.initial_state(5)
     copies = stress.copy(), dstrain.copy(), state.copy()
-    new, _, _ = mat.update(stress, state, dstrain)
+    new, _, _, _ = mat.update(stress, state, dstrain)
     for a, b in zip((stress, dstrain, state), copies, strict=True):
         np.testing.assert_array_equal(a, b)
-    new2, _, _ = mat.update(stress, state, 2 * dstrain)
+    new2, _, _, _ = mat.update(stress, state, 2 * dstrain)
     np.testing.assert_allclose(new2 - stress, 2 * (new - stress))
     # volumetric / deviatoric split: dI1 = 3K deps_v, dsqrt(J2) via 2G
     i1, _, _ = invariants(new - stress)

@@ -22,6 +22,8 @@ from granucol.constitutive.base import (
     REGIME_CONE,
     REGIME_CORNER,
     REGIME_ELASTIC,
+    STATUS_HELD_TANGENT,
+    STATUS_ORIGIN_TANGENT,
     invariants,
 )
 from granucol.constitutive.plasticity import cap_solve, elastic_trial
@@ -46,8 +48,8 @@ def fd_tangent(mat, stress, state, dstrain, h=1e-7):
     for j in range(n):
         e = np.zeros(n)
         e[j] = h
-        sp, _, _ = mat.update(stress, state, dstrain + e)
-        sm, _, _ = mat.update(stress, state, dstrain - e)
+        sp, _, _, _ = mat.update(stress, state, dstrain + e)
+        sm, _, _, _ = mat.update(stress, state, dstrain - e)
         out[:, :, j] = (sp - sm) / (2 * h)
     return out
 
@@ -104,7 +106,7 @@ def test_cap_consistent_tangent_matches_finite_differences(cap, case):
     _, stress, state, dstrain, regime = case
     state = np.array([state], dtype=float)
     dstrain = np.array([dstrain], dtype=float)
-    new, st_new, tangent = cap.update(stress, state, dstrain)
+    new, st_new, tangent, _ = cap.update(stress, state, dstrain)
     assert int(st_new[0, 2]) == regime
     fd = fd_tangent(cap, stress, state, dstrain)
     scale = max(np.abs(fd).max(), 1e-12 * cap.E)
@@ -131,7 +133,7 @@ def test_drucker_prager_tangent_and_regimes(dp, dstrain, regime, ncomp):
     if ncomp == 6:
         de[0, 4:] = [0.4 * dstrain[3], -0.3 * dstrain[3]]
     state = dp.initial_state(1)
-    new, st_new, tangent = dp.update(stress, state, de)
+    new, st_new, tangent, _ = dp.update(stress, state, de)
     assert int(st_new[0, 1]) == regime
     fd = fd_tangent(dp, stress, state, de)
     assert np.abs(tangent - fd).max() <= 1e-6 * max(np.abs(fd).max(), 1.0)
@@ -146,7 +148,7 @@ def test_cap_tangent_3d(cap):
     stress = np.array([[-0.05, -0.06, -0.045, 0.002, -0.001, 0.003]])
     state = np.array([[0.0, 0.16, 0.0]])
     de = np.array([[-0.002, -0.004, -0.001, 0.001, 0.0005, -0.0007]])
-    _, st_new, tangent = cap.update(stress, state, de)
+    _, st_new, tangent, _ = cap.update(stress, state, de)
     assert int(st_new[0, 2]) == REGIME_CAP
     fd = fd_tangent(cap, stress, state, de)
     assert np.abs(tangent - fd).max() <= 1e-6 * np.abs(fd).max()
@@ -191,7 +193,7 @@ def test_random_increments_land_on_the_yield_surfaces(cap):
     rng = np.random.default_rng(42)
     stress, state = _random_admissible(cap, rng, 4000)
     de = rng.normal(size=(4000, 4)) * rng.choice([1e-5, 1e-3, 1e-2], size=(4000, 1))
-    new, st_new, tangent = cap.update(stress, state, de)
+    new, st_new, tangent, _ = cap.update(stress, state, de)
     _check_admissible(cap, new, st_new)
     codes = set(np.unique(st_new[:, 2]).astype(int))
     assert codes == {0, 1, 2, 3, 4}  # every regime visited
@@ -211,7 +213,7 @@ def test_hypothesis_random_paths_stay_admissible(cap, seed, magnitude, steps):
     stress, state = _random_admissible(cap, rng, 16)
     for _ in range(steps):
         de = rng.normal(size=(16, 4)) * magnitude
-        stress, state, tangent = cap.update(stress, state, de)
+        stress, state, tangent, _ = cap.update(stress, state, de)
         _check_admissible(cap, stress, state)
         assert np.all(np.isfinite(tangent))
 
@@ -249,7 +251,7 @@ def test_cone_return_keeps_the_cap_behind_the_origin(cap):
     stress = hydro(0.01)
     state = np.array([[0.0, 0.03, 0.0]])
     de = np.array([[0.05, -0.02, 0.05, 0.04]])
-    new, st_new, _ = cap.update(stress, state, de)
+    new, st_new, _, _ = cap.update(stress, state, de)
     assert st_new[0, 1] == pytest.approx(cap.cap.x_min)
     np.testing.assert_allclose(new, 0.0, atol=1e-14)  # c = 0: only the origin is admissible
 
@@ -267,9 +269,9 @@ def test_thesis_continuum_tangent_is_the_small_step_limit(cap, state, dstrain, r
     s0 = hydro(0.05)
     st0 = np.array([state])
     de = np.array([dstrain])
-    s1, st1, _ = cap.update(s0, st0, de)
-    _, a, d_alg = cap.update(s1, st1, 1e-7 * de)
-    _, b, d_con = thesis.update(s1, st1, 1e-7 * de)
+    s1, st1, _, _ = cap.update(s0, st0, de)
+    _, a, d_alg, _ = cap.update(s1, st1, 1e-7 * de)
+    _, b, d_con, _ = thesis.update(s1, st1, 1e-7 * de)
     assert int(a[0, 2]) == int(b[0, 2]) == regime
     assert np.abs(d_alg - d_con).max() <= 1e-3 * np.abs(d_alg).max()
 
@@ -283,7 +285,7 @@ def test_cohesion_and_initial_cap():
     stress, state = _random_admissible(mat, rng, 2000)
     state[:, 1] = np.maximum(state[:, 1], mat.cap.x_min)
     de = rng.normal(size=(2000, 4)) * rng.choice([1e-5, 1e-3, 1e-2], size=(2000, 1))
-    new, st_new, tangent = mat.update(stress, state, de)
+    new, st_new, tangent, _ = mat.update(stress, state, de)
     _check_admissible(mat, new, st_new)
     assert np.all(st_new[:, 1] >= mat.cap.x_min)
     for code in range(5):
@@ -300,20 +302,17 @@ def test_cohesion_and_initial_cap():
     assert set(np.array(res.regime[:31])[p > 0.1 + 1e-9]) == {"cap"}
 
 
-def test_apex_stiffness_option():
+def test_apex_tangent_is_exactly_zero():
+    """At the stress-free apex of a cohesionless cone the consistent tangent is zero (no
+    patch in the material: the FE solver floors its Newton matrix, docs/fem.md)."""
     mat = from_case(load_case("alumina-pmma"), "cap")
     de = np.array([[0.01, 0.01, 0.01, 0.0]])
     stress = hydro(0.05)
     state = np.array([[0.0, 0.15, 0.0]])
-    _, st_new, d0 = mat.update(stress, state, de)
-    assert int(st_new[0, 2]) == REGIME_APEX
+    _, st_new, d0, status = mat.update(stress, state, de)
+    assert int(st_new[0, 2]) == REGIME_APEX and status[0] == 0
     np.testing.assert_array_equal(d0, 0.0)
-    mat.apex_stiffness = 1e-6
-    try:
-        _, _, d1 = mat.update(stress, state, de)
-    finally:
-        mat.apex_stiffness = 0.0
-    np.testing.assert_allclose(d1[0], 1e-6 * mat.elastic_tangent(4))
+    assert not hasattr(mat, "apex_stiffness")
 
 
 @pytest.mark.parametrize(("x_max", "magnitude"), [(0.6, 0.5), (1e-9, 1e-9), (5000.0, 0.5)])
@@ -332,7 +331,7 @@ def test_thesis_cap_random_increments_stay_admissible(x_max, magnitude):
     de = rng.normal(size=(2000, 4)) * magnitude
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        new, st_new, tangent = thesis.update(stress, state, de)
+        new, st_new, tangent, _ = thesis.update(stress, state, de)
     assert np.all(np.isfinite(new)) and np.all(np.isfinite(tangent))
     f_cone, f_cap = thesis.yield_functions(new, st_new[:, 1])
     i1, t, _ = invariants(new)
@@ -344,20 +343,28 @@ def test_thesis_cap_random_increments_stay_admissible(x_max, magnitude):
 
 
 def _continued_tangent_check(mat, stress, state, de, h=1e-9):
-    """After a plastic step ``de``, the update at a zero increment keeps the stress and
+    """After a plastic step ``de``, the prediction at a zero increment keeps the stress and
     returns the tangent of continued loading: a forward difference along ``de``."""
-    s1, st1, _ = mat.update(stress, state, de)
-    s0, st0, d0 = mat.update(s1, st1, np.zeros_like(de))
+    s1, st1, _, _ = mat.update(stress, state, de)
+    s0, st0, d0, status = mat.update(s1, st1, np.zeros_like(de), "prediction")
     np.testing.assert_array_equal(s0, s1)
+    assert np.all(status & STATUS_HELD_TANGENT)
     direction = de / np.linalg.norm(de, axis=1, keepdims=True)
-    sp, _, _ = mat.update(s1, st1, h * direction)
+    sp, _, _, _ = mat.update(s1, st1, h * direction)
     forward = (sp - s1) / h
     predicted = np.einsum("nij,nj->ni", d0, direction)
     scale = np.abs(mat.elastic_tangent(4)).max()
     assert np.abs(forward - predicted).max() <= 1e-5 * scale
-    # the elastic tangent (the derivative for unloading) would be far off
+    # the consistent tangent of the zero increment is the elastic one (the derivative for
+    # unloading), which is far off for continued loading
+    _, _, d_c, status_c = mat.update(s1, st1, np.zeros_like(de), "consistent")
+    np.testing.assert_allclose(d_c[0], mat.elastic_tangent(4), rtol=1e-12, atol=1e-12)
+    assert status_c[0] == 0
     elastic = direction @ mat.elastic_tangent(4).T
     assert np.abs(forward - elastic).max() > 1e-2 * scale
+    # the prediction depends on the start only, not on the increment it is asked with
+    _, _, d_p, _ = mat.update(s1, st1, 0.5 * de, "prediction")
+    np.testing.assert_allclose(d_p, d0, rtol=0, atol=1e-12 * scale)
     return st1, st0
 
 
@@ -369,26 +376,29 @@ def _continued_tangent_check(mat, stress, state, de, h=1e-9):
         (REGIME_CORNER, 0.6, [0.0, 0.0, 0.0, 0.04]),
     ],
 )
-def test_zero_increment_tangent_continues_the_last_regime(cap, regime, X, de):
+def test_prediction_continues_the_last_regime(cap, regime, X, de):
     """At dstrain = 0 a point left on the yield surface sits on a kink of the update; the
-    tangent returned there (the first Newton iteration of an increment) is that of the regime
-    of the last step, checked against a one-sided difference for continued loading."""
+    prediction operator (what the solver asks for at the first iterate of an increment) is
+    the tangent of the regime of the last step, checked against a one-sided difference for
+    continued loading; the state is unchanged but for the regime of this (elastic) update."""
     state = np.array([[0.0, X, 0.0]])
     st1, st0 = _continued_tangent_check(cap, hydro(0.1), state, np.array([de]))
-    assert int(st1[0, 2]) == regime and int(st0[0, 2]) == regime
+    assert int(st1[0, 2]) == regime and int(st0[0, 2]) == REGIME_ELASTIC
     np.testing.assert_array_equal(st0[:, :2], st1[:, :2])
 
 
-def test_zero_increment_tangent_cap_at_origin():
+def test_prediction_at_the_cap_origin():
     """X0 = 0, c = 0: no elastic domain, so the stress-free start is cap loading for any
-    compression; its zero-increment tangent is the cap's for hydrostatic compression."""
+    compression; its prediction operator is the cap's for hydrostatic compression (what the
+    FE system's contact scales and first iterate need: not the elastic tangent)."""
     mat = from_case(load_case("alumina-pmma", {"material.cap.X0": 0.0}), "cap")
     assert mat.X0 == 0.0 and mat.k == 0.0
     z = np.zeros((1, 4))
-    _, st0, d0 = mat.update(z, mat.initial_state(1), z)
+    _, st0, d0, status = mat.update(z, mat.initial_state(1), z, "prediction")
+    assert status[0] & STATUS_ORIGIN_TANGENT
     assert int(st0[0, 2]) == REGIME_ELASTIC  # the stress-free state is kept
     h = 1e-6
     de = h * np.array([[-1.0, -1.0, -1.0, 0.0]])
-    sp, stp, _ = mat.update(z, mat.initial_state(1), de)
+    sp, stp, _, _ = mat.update(z, mat.initial_state(1), de)
     assert int(stp[0, 2]) == REGIME_CAP
     np.testing.assert_allclose(d0[0] @ de[0], sp[0], rtol=1e-5)

@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fourier_bessel_reference import fields_reference_loop
 from granucol import fourier_bessel as fb
 from granucol import janssen
 from granucol.cases import load_case
@@ -114,6 +115,28 @@ def test_wall_shear_is_the_janssen_shear(thesis_solution):
     assert np.max(np.abs(tau - exact)) < 0.01 * exact.max()
     np.testing.assert_allclose(thesis_solution.wall(z)["tau_rz"], tau, rtol=1e-12, atol=1e-16)
     assert np.all(tau[:-1] > 0)  # the wall pushes the pushed column up
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [{}, {"radius": 0.01}, {"terms": 2000, "sampling_length": 151.0},
+     {"radius": 2000.0, "sampling_length": 150.5, "terms": 2000}],
+    ids=["thesis", "tiny-radius", "N2000-short-L", "large-R"],
+)
+def test_wall_values_are_the_fields_at_the_wall(changes):
+    """solution.wall uses the Bessel ratios at r = R exactly (q = 1), the grid evaluation the
+    scaled ratios at r = R: both are the same stresses and displacements, to round-off of the
+    largest alpha R (small alpha R, where rho^2 overflows; large alpha R, where terms cancel)."""
+    s = fb.solve(problem(**changes))
+    z = np.linspace(0, LCYL, 41)
+    wall = s.wall(z)
+    grid = s.fields_arrays([s.problem.radius], z)
+    assert set(wall) == set(fb.FIELDS) - {"u_r"}
+    for name, values in wall.items():
+        scale = np.abs(grid[name]).max()
+        np.testing.assert_allclose(values, grid[name][0], rtol=0, atol=1e-12 * scale)
+    only = s.wall(z, ("tau_rz",))
+    assert set(only) == {"tau_rz"} and np.array_equal(only["tau_rz"], wall["tau_rz"])
 
 
 def test_closed_form_transform_equals_quadrature():
@@ -215,7 +238,7 @@ def test_vectorized_equals_unscaled_per_point_loop(thesis_solution):
     r = np.linspace(0, R, 6)
     z = np.linspace(0, LCYL, 7)
     fast = thesis_solution.fields_arrays(r, z)
-    slow = fb.fields_reference_loop(thesis_solution, r, z)
+    slow = fields_reference_loop(thesis_solution, r, z)
     for name in fb.FIELDS:
         np.testing.assert_allclose(
             fast[name], slow[name], rtol=1e-11, atol=1e-13 * np.abs(slow[name]).max()

@@ -213,3 +213,43 @@ def test_profile_dataset_from_case():
     assert ds["sigma_z"].attrs["sign_convention"] == "compression-positive"
     assert float(ds["sigma_z"][0]) == pytest.approx(0.1)
     assert ds.attrs["K"] == pytest.approx(K_ELASTIC)
+
+
+# ------------------------------------------------------------- wall regime
+@pytest.mark.parametrize(("mu", "phi_deg", "regime"),
+                         [(0.36, 37.0, "wall-slip"), (0.75, 37.0, "wall-slip"),
+                          (0.76, 37.0, "internal-shear"), (0.9, 37.0, "internal-shear"),
+                          (0.0, 0.0, "wall-slip"), (0.1, 0.0, "internal-shear")])
+def test_wall_regime_compares_mu_with_tan_phi(mu, phi_deg, regime):
+    # tan 37 deg = 0.7536: a wall friction angle atan(mu) above phi shears the material
+    result = j.wall_regime(mu, math.radians(phi_deg))
+    assert result.regime == regime
+    assert result.tan_phi == pytest.approx(math.tan(math.radians(phi_deg)))
+    assert result.to_dict() == {"wall_regime": regime, "tan_phi": result.tan_phi}
+
+
+def test_wall_regime_of_case():
+    c = load_case()
+    assert j.wall_regime_of_case(c).regime == "wall-slip"
+    rough = c.with_overrides({"wall.mu": 0.9})
+    assert j.wall_regime_of_case(rough).rough_wall
+    assert "tan(material.phi)" in j.wall_regime_of_case(rough).warning()
+
+
+# ------------------------------------------------- an overflow names its cause
+@pytest.mark.parametrize(("mu", "K", "radius", "length", "field"),
+                         [(1000.0, K_ELASTIC, R, L, "wall.mu"),
+                          (MU, K_ELASTIC, 0.001, L, "column.radius"),
+                          (MU, K_ELASTIC, R, 1e6, "column.length"),
+                          (MU, 1e4, R, L, "janssen.K")])
+def test_overflow_names_the_key_that_caused_it(mu, K, radius, length, field):
+    assert 2 * mu * K * length / radius > j.MAX_EXPONENT  # each really overflows exp
+    with pytest.raises(InputError) as info:
+        j.mobilization_stress(0.01, 0.0, K, mu, radius, length)
+    assert info.value.field == field
+
+
+def test_overflow_in_bounds_names_the_range():
+    with pytest.raises(InputError) as info:
+        j.mobilization_bounds(0.01, 0.0, R, L, mu_range=(0.3, 1000.0), K_range=(0.4, 0.5))
+    assert info.value.field == "mu_range"

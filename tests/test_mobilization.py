@@ -73,6 +73,20 @@ def test_shipped_synthetic_file_is_labelled_and_fits(cli, tmp_path):
     assert (tmp_path / "mobilization_fit.png").exists()
 
 
+def test_series_labels_stay_with_their_rows(tmp_path):
+    # a separator row of empty cells between the days: the labels are read with the numbers
+    # (one pass through the table reader), so each row keeps its own day and lines count
+    path = tmp_path / "m.csv"
+    path.write_text("# provenance: two days\nlength_mm,mobilization_stress_MPa,series\n"
+                    "75,0.01, day 1\n,,\n150,0.02,day 2\n225,0.03,\n")
+    data = mobilization.read_measurements(path, R)
+    assert data.series == ("day 1", "day 2", "")
+    assert list(data.length) == [75.0, 150.0, 225.0]
+    no_labels = _write(tmp_path / "n.csv", [(75, 0.01), (150, 0.02)],
+                       "length_mm,mobilization_stress_MPa")
+    assert mobilization.read_measurements(no_labels, R).series == ("", "")
+
+
 @pytest.mark.parametrize("content,needle", [
     ("length_mm,mobilization_stress_MPa\n75,0.01\n", "too few"),
     ("length_mm,stress_MPa\n75,0.01\n150,0.02\n", "mobilization_stress_MPa"),
@@ -119,3 +133,102 @@ def test_mobilize_study_overlays_measurements(cli, tmp_path):
                          "--measurements", str(tmp_path / "missing.csv"), "--out",
                          str(tmp_path / "x"), "--json")
     assert code == 2 and "missing.csv" in err
+
+
+def _csv_rows(path):
+    import csv
+
+    with open(path, encoding="utf-8", newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_mobilize_study_with_an_undefined_janssen_value_reports_it(cli, tmp_path):
+    # at L = 100 m, 2 mu K L / R > 700: neither the sample nor the Janssen line has a value
+    args = ("mobilize", "study", "--method", "janssen", "--scheduler", "inline", "--vary",
+            "column.length=75mm,100000mm", "--out", str(tmp_path))
+    code, out, err = cli(*args)
+    assert code == 0, err
+    assert "Janssen undefined" in out and "overflows" in out and "1 failed" in out
+    code, out, err = cli(*args, "--json")
+    assert code == 0, err
+    good, bad = json.loads(out)["results"]
+    expected = 0.010 * math.exp(2 * 0.36 * (0.32 / 0.68) * 75.0 / R)  # eq 6.7, weightless
+    assert good["sigma_load"] == pytest.approx(expected, rel=1e-12)
+    assert good["sigma_load_janssen"] == pytest.approx(expected, rel=1e-12)
+    assert bad["sigma_load_janssen"] is None and "overflows" in bad["error"]
+    rows = _csv_rows(tmp_path / "mobilization_study_janssen.csv")
+    assert rows[1]["sigma_load_janssen_MPa"] == "" and "overflows" in rows[1]["error"]
+    assert float(rows[0]["sigma_load_janssen_MPa"]) == pytest.approx(expected, rel=1e-12)
+
+
+def test_mobilize_study_shows_and_stores_why_a_fem_sample_failed(cli, tmp_path, monkeypatch):
+    import xarray as xr
+
+    from granucol import studies
+    from granucol.errors import ConvergenceError
+
+    def fem(case):  # stands in for the FEM run: one grid point does not converge
+        if case.column.length > 200 and case.loading.support > 0.008:
+            raise ConvergenceError("increment 1: residual 3e-12 above the tolerance")
+        return studies.METHODS["janssen"](case)
+
+    monkeypatch.setitem(studies.METHODS, "fem", fem)
+    args = ("mobilize", "study", "--scheduler", "inline", "--vary",
+            "loading.support=0.002,0.010", "--vary", "column.length=75mm,225mm",
+            "--out", str(tmp_path))
+    code, out, err = cli(*args)
+    assert code == 0, err
+    assert "4 samples, 1 failed" in out
+    assert "loading.support = 0.01 MPa, column.length = 225 mm) failed: no convergence" in out
+    code, out, err = cli(*args, "--json")
+    rows = json.loads(out)["results"]
+    assert [r["ok"] for r in rows] == [True, True, True, False]
+    assert "residual 3e-12" in rows[3]["error"] and rows[3]["sigma_load"] is None
+    for row in rows[:3]:  # the others are the Janssen law itself (the stand-in)
+        assert row["sigma_load"] == pytest.approx(row["sigma_load_janssen"], rel=1e-12)
+    with xr.open_dataset(tmp_path / "mobilization_study_fem.nc", engine="h5netcdf") as ds:
+        assert "residual 3e-12" in str(ds["error"].values[3])
+    assert "residual 3e-12" in _csv_rows(tmp_path / "mobilization_study_fem.csv")[3]["error"]
+    code, out, err = cli(*args, "--fresh")  # recomputes, and still says why
+    assert code == 0 and "failed: no convergence" in out
+
+
+def test_mobilize_study_with_a_k_rule_grid(cli, tmp_path):
+    code, out, err = cli("mobilize", "study", "--method", "janssen", "--scheduler", "inline",
+                         "--vary", "janssen.K=jaky,elastic", "--out", str(tmp_path))
+    assert code == 0, err
+    code, out, err = cli("mobilize", "study", "--method", "janssen", "--scheduler", "inline",
+                         "--vary", "janssen.K=jaky,elastic", "--out", str(tmp_path), "--json")
+    jaky, elastic = json.loads(out)["results"]
+    k_jaky = 1 - math.sin(math.radians(37.0))
+    assert jaky["sigma_load"] == pytest.approx(0.010 * math.exp(2 * 0.36 * k_jaky * 150 / R),
+                                               rel=1e-12)
+    assert elastic["sigma_load"] == pytest.approx(
+        0.010 * math.exp(2 * 0.36 * (0.32 / 0.68) * 150 / R), rel=1e-12)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--workers", "0"], "--workers"),
+    (["--measurements", "missing.csv"], "missing.csv"),
+    (["--vary", "column.length=3kg"], "column.length"),
+])
+def test_mobilize_study_bad_input_writes_nothing(cli, tmp_path, args, needle):
+    out_dir = tmp_path / "o"
+    code, out, err = cli("mobilize", "study", "--method", "janssen", "--scheduler", "inline",
+                         *args, "--out", str(out_dir), "--json")
+    assert code == 2 and out == "" and needle in err and len(err.strip().splitlines()) == 1
+    assert not out_dir.exists()
+
+
+def test_known_support_without_a_support_column_exits_2(cli, tmp_path):
+    path = tmp_path / "no-support.csv"
+    path.write_text("length_mm,mobilization_stress_MPa\n75,0.02\n150,0.04\n225,0.09\n")
+    code, out, err = cli("mobilize", "fit", str(path), "--known-support", "--json",
+                         "--out", str(tmp_path / "o"))
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "--known-support" in err and "support_MPa" in err and str(path) in err
+    assert not (tmp_path / "o").exists()
+    # the same file with --fit-support fits log sigma = log s + (2 mu K / R) L
+    code, out, err = cli("mobilize", "fit", str(path), "--fit-support", "--json")
+    assert code == 0, err
+    assert json.loads(out)["support"] > 0

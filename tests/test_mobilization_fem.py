@@ -8,12 +8,23 @@ import pytest
 
 from granucol import mobilization
 from granucol.cases import load_case
+from granucol.fem import Face, LoadPath, Problem, WallContact, solve
+from granucol.fem.problems import material_of, mesh_from_case
 
 COARSE = {"mesh.nr": 8, "mesh.nz": 16, "material.model": "elastic"}
 
 
 def _case(**over):
     return load_case().with_overrides({**COARSE, **over})
+
+
+def _assert_coulomb_wall(r, mu=0.36):
+    """At the onset the free wall slips at the Coulomb limit, resisting the push."""
+    slipping = np.array(r.wall["status"]) == "slip"
+    assert slipping.sum() >= len(slipping) - 2  # corners held by faces excepted
+    tau, sigma_r = np.asarray(r.wall["tau"]), np.asarray(r.wall["sigma_r"])
+    sign = 1.0 if r.direction == "down" else -1.0
+    np.testing.assert_allclose(tau[slipping], sign * mu * sigma_r[slipping], rtol=1e-8)
 
 
 @pytest.fixture(scope="module")
@@ -25,14 +36,22 @@ def test_displacement_and_force_control_agree(reference):
     by_force = mobilization.fem_mobilization(_case(), control="force")
     # rigid platen (uniform u_z) vs uniform top traction: the same up to the top condition
     assert by_force.sigma_load == pytest.approx(reference.sigma_load, rel=1e-2)
-    assert by_force.bracket[1] - by_force.bracket[0] <= 1e-4 * by_force.bracket[1] * 1.01
+    # beyond the force-controlled onset there is no equilibrium: a top stress 1 % above it
+    # cannot be carried, while the onset itself was
+    case = _case()
+    mesh = mesh_from_case(case, case.column.length, mobilization.MOBILIZATION_MESH)
+    problem = Problem(mesh, material_of(case), wall=WallContact(case.wall.mu),
+                      top=Face.traction(1.0), bottom=Face.traction(case.loading.support,
+                                                                   ramp=False))  # fmt: skip
+    s = by_force.sigma_load
+    below = solve(problem, LoadPath(t_end=s, dt=s / 4, dt_min=s / 400))
+    above = solve(problem, LoadPath(t_end=1.01 * s, dt=1.01 * s / 4, dt_min=s / 400))
+    assert below.converged and not above.converged
 
 
 def test_onset_is_rigid_sliding_with_balanced_forces(reference):
     r = reference
     assert r.rigid_ratio >= mobilization.RIGID_RATIO
-    assert r.force_balance_error < 1e-8
-    assert r.bracket[1] - r.bracket[0] <= 1e-4 * r.bracket[1] * 1.01
     # every free wall node slips at the Coulomb limit, friction resisting the downward motion
     wall = r.wall
     status = np.array(wall["status"])
@@ -44,7 +63,12 @@ def test_onset_is_rigid_sliding_with_balanced_forces(reference):
     friction = float(np.sum(wall["friction_force"]))
     area = math.pi * 37.5**2
     assert r.force == pytest.approx(0.010 * area + friction, rel=1e-8)
-    assert r.force == pytest.approx(r.sigma_load * math.pi * 37.5**2)
+    # the stress field over the loaded face carries sigma_load (nodal recovery, 2 pi r dr; the
+    # rim of the rigid platen at the rough wall, a stress singularity, limits the agreement)
+    surface = r.loading_surface
+    radius = np.asarray(surface["r"])
+    mean = np.trapezoid(np.asarray(surface["sigma_z"]) * 2 * np.pi * radius, radius) / area
+    assert mean == pytest.approx(r.sigma_load, rel=5e-2)
 
 
 def test_fem_close_to_janssen_and_above_it(reference):
@@ -82,7 +106,10 @@ def test_upside_down_with_weight_needs_more_force(reference):
     up = mobilization.fem_mobilization(_case(**{"loading.direction": "up",
                                                 "material.unit_weight": "0.69 g/cm^3"}))
     assert up.sigma_load > reference.sigma_load
-    assert up.force_balance_error < 1e-8
+    # pushed up, the wall holds the column down: tau < 0 on every slipping node, at mu sigma_r
+    slipping = np.array(up.wall["status"]) == "slip"
+    tau, sigma_r = np.asarray(up.wall["tau"]), np.asarray(up.wall["sigma_r"])
+    np.testing.assert_allclose(tau[slipping], -0.36 * sigma_r[slipping], rtol=1e-8)
     janssen_up = mobilization.janssen_mobilization(
         _case(**{"loading.direction": "up", "material.unit_weight": "0.69 g/cm^3"}))
     dry = mobilization.janssen_mobilization(_case())
@@ -103,7 +130,6 @@ def test_mobilize_cli_both(cli, tmp_path):
             "curve", "wall_slip_fraction"} <= set(fem)
     assert set(fem["curve"]) >= {"top_displacement", "top_force", "bottom_displacement"}
     assert data["janssen"]["method"] == "janssen"
-    assert fem["force_balance_error"] < 1e-8
     names = {p.name for p in tmp_path.iterdir()}
     assert {"fig6_18_loading_surface.png", "fig6_19_wall_shear.png",
             "fig4_16_load_displacement.png", "mobilization_fem_curve.csv"} <= names
@@ -152,7 +178,8 @@ def test_plastic_mobilization_is_linear_in_the_support_and_balanced(model):
     low = mobilization.fem_mobilization(_case(**{**over, "loading.support": 0.002}))
     # cohesionless cone with the cap at the origin: no stress scale, so positively homogeneous
     assert low.sigma_load / high.sigma_load == pytest.approx(0.2, rel=5e-3)
-    assert high.force_balance_error < 1e-8 and high.rigid_ratio >= mobilization.RIGID_RATIO
+    assert high.rigid_ratio >= mobilization.RIGID_RATIO
+    _assert_coulomb_wall(high)
     janssen = mobilization.janssen_mobilization(_case(**over))["sigma_load"]
     if model == "cap":
         # the associated cap has K0 ~ 0.33 < nu/(1-nu): less wall pressure, less friction
@@ -161,3 +188,56 @@ def test_plastic_mobilization_is_linear_in_the_support_and_balanced(model):
         # the cone is not reached at these stresses: Drucker-Prager behaves elastically
         elastic = mobilization.fem_mobilization(_case(**{**over, "material.model": "elastic"}))
         assert high.sigma_load == pytest.approx(elastic.sigma_load, rel=1e-6)
+
+
+# ------------------------------------------------------------------ convergence over a grid
+GRID_SUPPORTS = (0.002, 0.004, 0.008, 0.010, 0.012)  # MPa
+GRID_LENGTHS = (75.0, 125.0, 175.0, 225.0, 250.0)  # mm
+
+
+def _grid(model, mesh):
+    sigma = np.empty((len(GRID_SUPPORTS), len(GRID_LENGTHS)))
+    for i, s in enumerate(GRID_SUPPORTS):
+        for j, length in enumerate(GRID_LENGTHS):
+            case = load_case().with_overrides({"loading.support": s, "column.length": length,
+                                               "mesh.nr": mesh[0], "mesh.nz": mesh[1],
+                                               "material.model": model})  # fmt: skip
+            r = mobilization.fem_mobilization(case)  # raises if it does not converge
+            assert r.rigid_ratio >= mobilization.RIGID_RATIO
+            assert r.force > s * math.pi * case.column.radius**2  # the wall holds back
+            sigma[i, j] = r.sigma_load
+    # more support, or a longer column, needs more force to mobilize
+    assert np.all(np.diff(sigma, axis=0) > 0), sigma
+    assert np.all(np.diff(sigma, axis=1) > 0), sigma
+    return sigma
+
+
+@pytest.mark.parametrize("model", ["elastic", "cap"])
+def test_every_point_of_a_support_length_grid_converges_coarse(model):
+    sigma = _grid(model, (6, 8))
+    if model == "elastic":  # positively homogeneous: linear in the support stress
+        per_support = sigma / np.asarray(GRID_SUPPORTS)[:, None]
+        np.testing.assert_allclose(per_support, np.broadcast_to(per_support[0], sigma.shape),
+                                   rtol=1e-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["elastic", "cap"])
+def test_every_point_of_a_support_length_grid_converges_full_mesh(model):
+    _grid(model, mobilization.MOBILIZATION_MESH)
+
+
+def test_first_increment_that_must_reverse_a_slip_converges():
+    """0.010 MPa on a 225 mm cap column with the 75 radial elements of the reference mesh.
+
+    The whole support stress acts in the first increment, so a cut-back does not make it
+    easier; its first converged state slips along its own friction force near the top and
+    needs a second Newton pass after the reversal. It used to end in exit 3.
+    """
+    case = load_case().with_overrides({"loading.support": 0.010, "column.length": 225.0,
+                                       "mesh.nr": 75, "mesh.nz": 4})  # fmt: skip
+    r = mobilization.fem_mobilization(case)
+    assert r.rigid_ratio >= mobilization.RIGID_RATIO
+    _assert_coulomb_wall(r)
+    janssen = mobilization.janssen_mobilization(case)["sigma_load"]
+    assert 0.010 < r.sigma_load < janssen  # the cap carries less than Janssen's K (docs)

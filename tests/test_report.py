@@ -3,6 +3,7 @@
 import os
 import shutil
 
+import numpy as np
 import pytest
 
 from granucol.cases import load_case
@@ -63,3 +64,132 @@ def test_report_in_headless_chromium(report_file, tmp_path):
 
     pixels = mpimg.imread(shot)
     assert pixels.std() > 0.05  # not blank
+
+
+@pytest.mark.parametrize("entry", [("granucol.report.sections:no_such_section", "Missing"),
+                                   None])
+def test_a_section_that_cannot_be_found_is_an_error(monkeypatch, entry):
+    from granucol import report
+
+    monkeypatch.setattr(report, "SECTIONS", [*report.SECTIONS, entry])
+    started = []
+    with pytest.raises(report.SectionNotFound, match="cannot be found"):
+        report.run_sections(load_case(), quick=True, on_section=started.append)
+    assert started == []  # found out before any analysis runs
+
+
+def test_sections_are_a_plain_list_of_functions_without_import_strings():
+    import ast
+    import inspect
+
+    from granucol import report
+
+    assert all(callable(func) and isinstance(title, str) for func, title in report.SECTIONS)
+    for module in {inspect.getmodule(func) for func, _ in report.SECTIONS}:
+        tree = ast.parse(inspect.getsource(module))
+        imported = [n for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                    for n in node.names if n.name.startswith("_")]
+        assert imported == [], f"{module.__name__} imports private helpers {imported}"
+        assert "importlib" not in inspect.getsource(module)
+
+
+def test_fig_6_20_labels_the_fem_points_fem_not_measured(report_file):
+    _, sections = report_file
+    mob = next(s for s in sections if s.title.startswith("Mobilization force by FEM"))
+    fig = next(f for caption, f in mob.figures if caption.startswith("Fig 6.20"))
+    ax = fig.axes[0]
+    labels = [t.get_text() for t in ax.get_legend().texts]
+    assert "FEM (elastic)" in labels and "measured" not in " ".join(labels)
+    # the FEM points lie near the Janssen line (elastic: a few percent above it, docs)
+    line, points = ax.get_lines()[0], ax.get_lines()[1]
+    ratio = np.asarray(points.get_ydata()) / np.asarray(line.get_ydata())
+    assert np.all((ratio > 0.9) & (ratio < 1.2))
+
+
+def _section(sections, start):
+    return next(s for s in sections if s.title.startswith(start))
+
+
+def _section_images(text, title):
+    """The PNGs embedded under the section's heading, decoded."""
+    import base64
+    import html
+    import io
+    import re
+
+    import matplotlib.image as mpimg
+
+    start = text.index(f"<h2>{html.escape(title)}</h2>")
+    end = text.find("<h2", start + 4)
+    uris = re.findall(r"<img src='data:image/png;base64,([^']+)'", text[start:end])
+    return [mpimg.imread(io.BytesIO(base64.b64decode(u)), format="png") for u in uris]
+
+
+def test_history_section_figures_decode_and_its_numbers_are_physical(report_file):
+    path, sections = report_file
+    sec = _section(sections, "Mobilization after a load history")
+    images = _section_images(path.read_text(encoding="utf-8"), sec.title)
+    assert len(images) == len(sec.figures) == 4
+    assert all(img.ndim == 3 and img.shape[0] > 100 and img.std() > 0.02 for img in images)
+    assert "coarse" in sec.text and "3 to 5" in sec.text  # says the mesh is coarse, and the gap
+    row = next(r for r in sec.rows if r.reference == "6.3.3")
+    assert row.thesis == "3 to 5" and "cap" in row.quantity
+    # a preloaded cap column reloads elastically: more than its virgin (support-model) force,
+    # never more than the elastic column needs
+    assert 1.2 < float(row.ours) < 1.6
+    comparison = next(body for caption, _, body in sec.tables if caption.startswith("Against"))
+    by_name = {r[0]: r for r in comparison}
+    elastic = float(by_name["FE elastic, support model (no history)"][2])
+    assert 1.0 < elastic < 1.1  # the elastic FE a few percent above Janssen (docs)
+    cap_after = float(by_name["FE cap, largest after a preload"][1])
+    elastic_after = float(by_name["FE elastic, largest after a preload"][1])
+    assert cap_after == pytest.approx(elastic_after, rel=0.02)
+    # a full release of these models locks nothing in
+    sweep = sec.tables[0][2]
+    assert all(abs(float(r[3])) < 1e-9 and abs(float(r[6])) < 1e-9 for r in sweep)
+
+
+def test_dem_section_from_the_stored_run(report_file):
+    path, sections = report_file
+    sec = _section(sections, "Discrete element cross-check")
+    images = _section_images(path.read_text(encoding="utf-8"), sec.title)
+    assert len(images) == len(sec.figures) == 3
+    assert all(img.std() > 0.02 for img in images)
+    assert "stored" in sec.text and "granucol report --dem" in sec.text
+    assert sec.rows == []  # nothing of the stored run was computed in this run
+    header, body = sec.tables[0][1], sec.tables[0][2]
+    fem = [float(r[header.index("FEM elastic [N]")]) for r in body]
+    dem = [float(r[header.index("DEM F_mob [N]")]) for r in body]
+    janssen = [float(r[header.index("Janssen, mu K assumed [N]")]) for r in body]
+    assert np.all(np.diff(fem) > 0) and np.all(np.diff(dem) > 0)  # grows with L
+    # the elastic FE with K = nu / (1 - nu) is near Janssen's law with the same mu K
+    assert np.allclose(fem, janssen, rtol=0.3)
+
+
+@pytest.mark.slow  # a Janssen test and three pushes of 20-60 grains: about 25 s
+def test_full_dem_cross_check_puts_its_numbers_in_the_table():
+    from granucol import dem
+    from granucol.report.sections.dem import dem_section
+
+    if not dem.available():
+        pytest.skip("LAMMPS is not installed")
+    case = load_case("alumina-pmma", {"column.radius": "12 mm", "column.length": "40 mm",
+                                      "loading.direction": "up", "history.bottom": "free"})
+    sec = dem_section(case, full=True)
+    assert "computed in this run" in sec.text
+    (row,) = sec.rows
+    assert row.thesis == "3 to 5" and float(row.ours) > 0
+    body = sec.tables[0][2]
+    assert len(body) == 3 and all(float(r[2]) > 0 for r in body)
+
+
+def test_report_dem_without_lammps_exits_2_before_any_section(cli, tmp_path, monkeypatch):
+    from granucol import dem
+
+    def missing():
+        raise dem.LammpsMissing()
+
+    monkeypatch.setattr(dem, "load_lammps", missing)
+    code, out, err = cli("report", "--dem", "--quick", "--out", str(tmp_path))
+    assert code == 2 and "pip install 'granucol[dem]'" in err
+    assert not (tmp_path / "report.html").exists()

@@ -94,3 +94,118 @@ def save_figure(path: str | Path, figure: Any, dpi: int = 120) -> Path:
     with atomic_path(path) as tmp:
         figure.savefig(tmp, dpi=dpi, format=Path(path).suffix.lstrip(".") or "png")
     return Path(path)
+
+
+# ------------------------------------------------------------------ output-folder lock
+LOCK_NAME = ".granucol.lock"
+_HELD: dict[Path, int] = {}  # folders this process holds, with their nesting depth
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+def _read_lock(lock: Path) -> tuple[int, str] | None:
+    """(pid, host) of a lock file; None when it vanished; pid -1 when unreadable."""
+    try:
+        text = lock.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    try:
+        info = json.loads(text)
+        return int(info["pid"]), str(info.get("host", ""))
+    except (ValueError, KeyError, TypeError):
+        return -1, ""
+
+
+@contextlib.contextmanager
+def hold_folder(folder: str | Path, field: str = "--out") -> Iterator[Path]:
+    """Hold an output folder for one run: a second run into it exits 2 naming the holder.
+
+    The lock is ``FOLDER/.granucol.lock`` with the holder's pid and host, created
+    atomically (``O_CREAT | O_EXCL``). A lock whose process is dead (same host)
+    is stale and taken over; one of another host is respected. Re-entrant
+    within a process. The folder is created if needed (and removed again on
+    release when the run left it empty); the lock is removed on release.
+    """
+    from granucol.errors import InputError
+
+    path = Path(folder).resolve()
+    if path in _HELD:
+        _HELD[path] += 1
+        try:
+            yield path
+        finally:
+            _HELD[path] -= 1
+        return
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{folder} exists and is not a folder", field=field)
+    created = not path.exists()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create {folder} ({exc.strerror or exc})", field=field) from None
+    lock = path / LOCK_NAME
+    host = os.uname().nodename if hasattr(os, "uname") else ""
+    payload = json.dumps({"pid": os.getpid(), "host": host}) + "\n"
+    for _ in range(10):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            holder = _read_lock(lock)
+            if holder is None:
+                continue  # released meanwhile: try again
+            pid, their_host = holder
+            if pid == -1 or (their_host and their_host != host) or _pid_alive(pid):
+                who = f"pid {pid}" if pid != -1 else "an unknown process"
+                if their_host and their_host != host:
+                    who += f" on {their_host}"
+                raise InputError(
+                    f"{folder} is in use by another granucol run ({who}); wait for it to "
+                    f"finish, use another --out, or remove {lock} if that run is gone",
+                    field=field,
+                ) from None
+            _take_over_stale(lock, pid)
+            continue
+        except OSError as exc:
+            raise InputError(f"cannot write in {folder} ({exc.strerror or exc})",
+                             field=field) from None
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(payload)
+        break
+    else:  # pragma: no cover - ten lost races in a row
+        raise InputError(f"cannot take the lock {lock}", field=field)
+    _HELD[path] = 1
+    try:
+        yield path
+    finally:
+        del _HELD[path]
+        with contextlib.suppress(FileNotFoundError):
+            lock.unlink()
+        if created:
+            with contextlib.suppress(OSError):
+                path.rmdir()  # only succeeds when empty
+
+
+def _take_over_stale(lock: Path, stale_pid: int) -> None:
+    """Move a dead process's lock aside (atomically), restoring it if a live one was hit."""
+    grave = lock.with_name(f"{lock.name}.stale-{os.getpid()}")
+    try:
+        os.replace(lock, grave)
+    except FileNotFoundError:
+        return
+    moved = _read_lock(grave)
+    if moved is not None and moved[0] != stale_pid:
+        # another run took the stale lock over between our read and the move: give it back
+        with contextlib.suppress(FileExistsError, FileNotFoundError):
+            os.link(grave, lock)
+    with contextlib.suppress(FileNotFoundError):
+        grave.unlink()

@@ -3,11 +3,14 @@
 Internal units are N, mm, MPa (= N/mm^2), s; angles are degrees at the
 edges (case files, CLI, JSON) and radians inside the mechanics.
 A plain number is taken to be in the internal unit of its dimension.
+A value is one number (read here) and one unit (read by pint); nothing in
+it is evaluated as an expression.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 from typing import Any
 
@@ -28,6 +31,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "mass": ("g", "a mass"),
     "density": ("g/cm**3", "a density"),
     "flow_rate": ("mm**3/s", "a flow rate"),
+    "stiffness": ("N/mm", "a stiffness (force/length)"),
     "dimensionless": ("", "a number"),
 }
 
@@ -44,6 +48,7 @@ UNIT_LABEL = {
     "mass": "g",
     "density": "g/cm^3",
     "flow_rate": "mm^3/s",
+    "stiffness": "N/mm",
     "dimensionless": "",
 }
 
@@ -56,34 +61,79 @@ def registry() -> pint.UnitRegistry:
     return ureg
 
 
+#: longest value text read at all (a number and a unit never need more)
+MAX_TEXT = 100
+
+# A value is one number and one unit. The number is read here (sign, digits, an optional
+# decimal point, an exponent of at most three digits); pint only ever sees the unit, and
+# only a unit of this grammar: names joined by "*", "/" or spaces, each with a small integer
+# power ("^2", "**-3"), optionally "1/" in front ("1/MPa"). No other numbers, no "+", "-" or
+# parentheses: nothing in a value is evaluated as an expression.
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d{1,3})?"
+_NAME = r"(?:[^\W\d]\w*|%|\u2030|\u00b0)"  # a unit name, %, permille sign, degree sign
+_FACTOR = rf"{_NAME}(?:\s*(?:\^|\*\*)\s*-?\d{{1,2}})?"
+_UNIT = rf"(?:1\s*/\s*)?{_FACTOR}(?:(?:\s*[*/]\s*|\s+){_FACTOR})*"
+_VALUE = re.compile(rf"\s*(?P<number>{_NUMBER})(?:(?P<space>\s*)(?P<unit>{_UNIT}))?\s*")
+
+
 def _parse(text: str) -> pint.Quantity:
+    """Read ``text`` as exactly one number and an optional unit (never an expression)."""
     ureg = registry()
     stripped = text.strip()
     if not stripped:
         raise InputError("empty value")
-    try:
-        quantity = ureg.Quantity(stripped)
-    except Exception as exc:  # pint raises many different exception types
+    if len(stripped) > MAX_TEXT:
+        raise InputError(f"a value is one number and one unit; got {len(stripped)} characters")
+    if "," in stripped:
         raise InputError(
-            f"cannot read {text!r} as a number with a unit ({type(exc).__name__})"
-        ) from None
-    if not isinstance(quantity, pint.Quantity):  # a bare number
-        quantity = ureg.Quantity(float(quantity))
-    return quantity
+            f"decimal commas (and thousands separators) are not accepted in {stripped!r}: "
+            f"write a decimal point, e.g. {stripped.replace(',', '.')!r}"
+        )
+    match = _VALUE.fullmatch(stripped)
+    if match is None:
+        if re.match(_NUMBER, stripped) is None:
+            raise InputError(f"{stripped!r} is not a number "
+                             "(a value is one number and an optional unit, e.g. '3.75 cm')")
+        raise InputError(
+            f"cannot read {stripped!r}: a value is one number and one unit, e.g. '3.75 cm' "
+            "(no expressions, no parentheses)"
+        )
+    number = float(match["number"])
+    unit = match["unit"]
+    if unit is None:
+        return ureg.Quantity(number)
+    if re.match(r"[eE][+-]?\d", unit):  # "1e9999": the exponent did not fit the number
+        raise InputError(f"the exponent of {stripped!r} is out of range")
+    if unit.startswith("1") and not match["space"]:  # "11/MPa" is not 1 times 1/MPa
+        raise InputError(f"cannot read {stripped!r}: put a space before '1/', e.g. '7.25 1/MPa'")
+    try:
+        units = ureg.parse_units(unit)
+    except Exception as exc:  # pint raises many different exception types
+        raise InputError(f"cannot read {text!r}: unknown unit {unit!r} "
+                         f"({type(exc).__name__})") from None
+    return ureg.Quantity(number, units)
 
 
 def to_internal(value: Any, dimension: str) -> float:
     """Convert ``value`` (number or string with unit) to the internal unit of ``dimension``.
 
+    A string is exactly one number and one unit ("3.75 cm", "0.1 MPa", "36 %").
     Unit weight accepts force/volume ("6.8 kN/m^3") or a density
-    ("0.69 g/cm^3"), the latter multiplied by standard gravity.
+    ("0.69 g/cm^3"), the latter multiplied by standard gravity. Percent,
+    permille and ppm are multipliers of a dimensionless value ("36 %" = 0.36);
+    a dimensionless value never stands for a length, a stress, ...; angles are
+    neither (an angle key needs "deg", "rad", ... or a plain number in degrees).
     """
     if dimension not in DIMENSIONS:
         raise KeyError(dimension)
     if isinstance(value, bool):
         raise InputError(f"expected {DIMENSIONS[dimension][1]}, got a boolean")
     if isinstance(value, int | float):
-        number = float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond float range
+            raise InputError(f"must be finite, got an integer of {len(str(value))} digits"
+                             ) from None
     elif isinstance(value, str):
         number = _convert_text(value, dimension)
     else:
@@ -93,31 +143,46 @@ def to_internal(value: Any, dimension: str) -> float:
     return number
 
 
+def _angle_power(quantity: pint.Quantity) -> float:
+    """Power of radian in the root units: 1 for an angle, 0 for anything that is none."""
+    ureg = registry()
+    _, root = ureg.get_root_units(quantity.units)
+    return float(dict(ureg.Quantity(1.0, root).unit_items()).get("radian", 0))
+
+
 def _convert_text(text: str, dimension: str) -> float:
     unit, word = DIMENSIONS[dimension]
     quantity = _parse(text)
     ureg = registry()
-    if quantity.unitless:
+    if quantity.units == ureg.dimensionless:  # no unit at all (pint's "unitless" includes %)
         return float(quantity.magnitude)  # a plain number in the internal unit
+    angle_power = _angle_power(quantity)
     try:
+        if dimension == "angle":
+            # pint counts angles as dimensionless: an angle key takes angle units only
+            if angle_power != 1 or not quantity.dimensionless:
+                raise pint.DimensionalityError(quantity.units, unit)
+            return float(quantity.to(unit).magnitude)
+        if angle_power != 0 or quantity.dimensionless != (dimension == "dimensionless"):
+            # "150 %" is no length; "37 deg" is no number (nor a length)
+            raise pint.DimensionalityError(quantity.units, unit or "dimensionless")
+        if dimension == "dimensionless":
+            return float(quantity.to("dimensionless").magnitude)  # 36 % -> 0.36
         if dimension == "unit_weight" and quantity.check("[mass]/[length]**3"):
             quantity = quantity * ureg.Quantity(STANDARD_GRAVITY_MM_S2, "mm/s**2")
-        if dimension in ("dimensionless", "angle") or quantity.dimensionless:
-            # pint treats angles and percent as dimensionless: keep them apart
-            is_angle = quantity.units in (ureg.degree, ureg.radian, ureg.arcminute)
-            if (dimension == "angle") != is_angle or (
-                dimension not in ("dimensionless", "angle")
-            ):
-                raise pint.DimensionalityError(quantity.units, unit)
         return float(quantity.to(unit).magnitude)
     except pint.DimensionalityError:
         raise InputError(f"expected {word}, got {text!r} ({_describe(quantity)})") from None
+    except OverflowError:
+        raise InputError(f"must be finite, got {text!r}") from None
 
 
 def _describe(quantity: pint.Quantity) -> str:
     ureg = registry()
-    if quantity.units in (ureg.degree, ureg.radian):
+    if _angle_power(quantity) == 1 and quantity.dimensionless:
         return "an angle"
+    if quantity.dimensionless:
+        return f"a dimensionless number, {quantity.to('dimensionless').magnitude:g}"
     for name, (unit, word) in DIMENSIONS.items():
         if name in ("dimensionless", "angle", "unit_weight"):
             continue

@@ -25,7 +25,8 @@ def test_long_column_json(cli_json):
 
 
 def test_long_column_out_and_resume(cli, tmp_path):
-    code, out, err = cli("fem", "long-column", *SMALL_LC, "--json", "--out", str(tmp_path))
+    code, out, err = cli("fem", "long-column", *SMALL_LC, "--json", "--out", str(tmp_path),
+                         "--keep-checkpoint")  # fmt: skip
     assert code == 0, err
     first = json.loads(out)
     names = {p.name for p in tmp_path.iterdir()}
@@ -76,6 +77,8 @@ def test_uniaxial_strain_cap_with_elastic_comparison(cli_json, tmp_path):
         (("fem", "long-column", "--length", "-3 mm", "--no-compare"), "--length"),
         (("fem", "uniaxial-strain", "--model", "plastic-ish"), "--model"),
         (("fem", "uniaxial-strain", "--displacement", "0 mm"), "--displacement"),
+        (("fem", "uniaxial-strain", "--steps", "0"), "--steps"),
+        (("fem", "uniaxial-strain", "--length", "0 mm"), "--length"),
         (("fem", "uniaxial-strain", "--resume"), "--resume"),
         (("fem", "uniaxial-strain", "--tangent", "secant"), "--tangent"),
     ],
@@ -85,3 +88,21 @@ def test_bad_input_exit_2(cli, args, field):
     assert code == 2
     assert out == ""
     assert field in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(("build", "kwargs", "field"), [
+    ("long_column", {"contact": "glue"}, "contact"),
+    ("long_column", {"length": -3.0}, "length"),
+    ("uniaxial_strain", {"displacement": 0.0}, "displacement"),
+    ("uniaxial_strain", {"steps": 0}, "steps"),
+])
+def test_the_problems_name_their_parameters(build, kwargs, field):
+    """The commands above show these as --contact, --length, ...; the library its names."""
+    from granucol import load_case
+    from granucol.cases import DEFAULT_CASE
+    from granucol.errors import InputError
+    from granucol.fem import problems
+
+    with pytest.raises(InputError) as err:
+        getattr(problems, build)(load_case(DEFAULT_CASE), **kwargs)
+    assert err.value.field == field

@@ -51,8 +51,9 @@ def test_force_balance_every_step_with_weight(method):
     res = solve(problem, LoadPath.steps(3))
     assert res.converged and len(res.steps) == 3
     for step in res.steps:
+        # bookkeeping: the axial forces of the faces, the weight and the wall sum to zero (this
+        # follows from Newton's stopping test; the other tests check physics instead)
         r = step.reactions
-        assert step.force_balance_error < 1e-8
         lhs = r["top"] + r["weight"]
         np.testing.assert_allclose(lhs, r["bottom"] + r["wall_friction"], rtol=1e-8)
         assert r["wall_friction"] > 0  # the wall holds the column up
@@ -129,7 +130,8 @@ def test_mu_of_pressure():
     slip = st.status == SLIP
     assert slip.sum() > 10
     np.testing.assert_allclose(np.abs(st.lam_t[slip]), mu(p[slip]) * st.lam_n[slip], rtol=1e-9)
-    assert res.last.force_balance_error < 1e-8
+    stick = st.status == STICK
+    assert np.all(np.abs(st.lam_t[stick]) <= mu(p[stick]) * st.lam_n[stick] * (1 + 1e-9))
 
 
 def test_stick_zone_near_support_and_no_ping_pong():
@@ -226,7 +228,10 @@ def test_slip_reversal_on_unloading():
     assert np.all(st.lam_t[up] > 0)  # friction now pushes down
     assert np.any(st.status == STICK)
     _coulomb_ok(second, start=start)
-    assert second.last.force_balance_error < 1e-8
+    # the reversed friction locks stress in: the bottom keeps more than a fresh loading to the
+    # same top stress would give it (half of the first loading's, elasticity + Coulomb being
+    # positively homogeneous)
+    assert second.last.reactions["bottom"] > 0.5 * first.last.reactions["bottom"] * 1.01
 
 
 def test_pushed_from_below_with_a_weight_on_top():
@@ -244,6 +249,8 @@ def test_pushed_from_below_with_a_weight_on_top():
     assert sliding(res.system, step)
     assert r["wall_friction"] < 0  # the wall holds the column down
     np.testing.assert_allclose(r["bottom"], r["top"] + MU * r["wall_normal"], rtol=1e-9)
+    # the push never exceeds the Coulomb limit top + mu N (it reaches it in the first step)
     for s in res.steps:
-        assert s.force_balance_error < 1e-8
+        limit = s.reactions["top"] + MU * s.reactions["wall_normal"]
+        assert s.reactions["bottom"] <= limit * (1 + 1e-9)
     _coulomb_ok(res)

@@ -5,8 +5,9 @@ import pytest
 
 from granucol.cases import load_case
 from granucol.fem import solve
-from granucol.fem.problems import compare_fourier_bessel, long_column
+from granucol.fem.problems import long_column
 from granucol.fem.results import section_mean, wall_profile
+from granucol.validation.fourier_bessel import compare_fourier_bessel
 
 
 def _run(nr, nz, element="q4", **sets):
@@ -28,7 +29,13 @@ def test_against_fourier_bessel_coarse(element):
     assert e["wall_tau_l2_rel"] < 0.03
     assert e["wall_sigma_r_max_rel"] < 0.03
     assert e["fields_rms_over_sigma0"]["sigma_z"] < 0.01
-    assert res.last.force_balance_error < 1e-8
+    # below the loaded face the section stress starts at the surcharge and decays as Janssen's
+    # closed form with K = nu / (1 - nu) (the series is not needed this close to the face)
+    sec = section_mean(res.system, res.last.state.stress)
+    near = sec["z"] < 10.0
+    nu, mu, R = case.material.nu, case.wall.mu, case.column.radius
+    janssen = case.loading.surcharge * np.exp(-2 * mu * nu / (1 - nu) * sec["z"][near] / R)
+    np.testing.assert_allclose(sec["sigma_z_mean"][near], janssen, rtol=0.03)  # Q4: one per row
 
 
 def test_wall_friction_is_coulomb_along_the_slipping_wall():

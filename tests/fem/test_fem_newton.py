@@ -7,6 +7,7 @@ from granucol.cases import load_case
 from granucol.constitutive import LinearElastic
 from granucol.errors import ConvergenceError
 from granucol.fem import (
+    SLIP,
     Face,
     LoadPath,
     Problem,
@@ -28,11 +29,11 @@ def _rates(residuals, ref):
     return np.log(r[1:]) / np.log(r[:-1])
 
 
-def test_quadratic_convergence_cap_step(capsys):
+def test_quadratic_convergence_cap_step():
     """Cap model with wall friction: the consistent tangent gives rate 2 once the set is fixed.
 
     Steps 2-4 keep their wall status (all slipping) and converge quadratically,
-    slip coupling (unsymmetric rows) included; the residual norms are logged.
+    slip coupling (unsymmetric rows) included.
     """
     mesh = structured_mesh(37.5, 50.0, 4, 5)
     material = material_of(CASE, "cap")
@@ -42,23 +43,29 @@ def test_quadratic_convergence_cap_step(capsys):
     assert res.converged
     ref = max(abs(res.last.reactions["top"]), 1e-300)
     for step in res.steps[1:]:
-        print(f"step {step.step}: residual norms {[f'{r:.3e}' for r in step.residuals]}")
         rates = _rates(step.residuals, ref)
         assert rates.size >= 1
         assert rates[-1] > 1.7, step.residuals  # quadratic in the last iterations
     regimes = material.regime(res.last.state.state)
     assert np.any(regimes == 2)  # the cap is active
-    assert res.last.force_balance_error < 1e-8
-    out = capsys.readouterr().out
-    assert "residual norms" in out
+    # the converged wall is Coulomb's: slipping nodes carry mu x their normal force
+    st = res.last.state
+    slip = st.status == SLIP
+    assert slip.sum() >= 3
+    np.testing.assert_allclose(np.abs(st.lam_t[slip]), 0.36 * st.lam_n[slip], rtol=1e-9)
 
 
 def test_uniaxial_cap_with_friction_force_balance():
     setup = uniaxial_strain(CASE, model="cap", steps=5)
     res = solve(setup.problem, setup.path)
     assert res.converged
+    mu = CASE.wall.mu
+    tops = [s.reactions["top"] for s in res.steps]
+    assert np.all(np.diff(tops) > 0)  # the platen force grows with its displacement
     for step in res.steps:
-        assert step.force_balance_error < 1e-8
+        r = step.reactions
+        # the wall holds part of the load, at most mu x the wall normal force (Coulomb)
+        assert 0 < r["wall_friction"] <= mu * r["wall_normal"] * (1 + 1e-9)
     el = solve(*(lambda s: (s.problem, s.path))(uniaxial_strain(CASE, model="elastic")))
     # the cap is far softer than elasticity at the same platen displacement (Fig 6.12)
     assert res.last.reactions["top"] < 0.5 * el.last.reactions["top"]
@@ -71,10 +78,10 @@ class _Fragile(LinearElastic):
         super().__init__(15.0, 0.32)
         self.limit = limit
 
-    def update(self, stress, state, dstrain):
+    def update(self, stress, state, dstrain, tangent="consistent"):
         if np.abs(dstrain).max() > self.limit:
-            raise FloatingPointError("increment too large")
-        return super().update(stress, state, dstrain)
+            raise ConvergenceError("increment too large")  # a material may also refuse so
+        return super().update(stress, state, dstrain, tangent)
 
 
 def test_cutback_and_growth():
@@ -151,9 +158,16 @@ def test_cap_mobilization_steps_converge_in_few_iterations(X0, cohesion):
     assert steps[0].cutbacks == 0  # the support at once, from the stress-free state
     assert sum(s.cutbacks for s in steps) <= 1
     assert steps[-1].t == pytest.approx(0.15)
+    wz = 2 * problem.mesh.wall_nodes + 1
+    prev_uz = np.zeros(wz.size)  # the stress-free start
     for step in steps:
         assert step.iterations <= 25, step.residuals  # was: no convergence (cut-backs, failure)
-        assert step.force_balance_error < 1e-8
+        st = step.state
+        slip = st.status == SLIP
+        np.testing.assert_allclose(np.abs(st.lam_t[slip]), 0.36 * st.lam_n[slip], rtol=1e-9)
+        ds = st.u[wz] - prev_uz
+        assert np.all(st.lam_t[slip] * ds[slip] <= 0)  # friction opposes the slip
+        prev_uz = st.u[wz]
         ref = max(abs(step.reactions["top"]), 1e-300)
         r = np.array(step.residuals) / ref
         assert r[-1] <= max(r[-2] ** 1.5, 1e-12), step.residuals  # superlinear at the end

@@ -15,7 +15,7 @@ from granucol.fem.output import (
     write_vtk,
     write_xdmf,
 )
-from granucol.fem.results import summary
+from granucol.fem.results import face_section, summary
 
 MAT = LinearElastic(15.0, 0.32)
 
@@ -85,7 +85,10 @@ def test_summary_keys_and_conventions():
     assert s["loading_end_sigma_z_mean"] > 0  # compression-positive
     assert np.all(np.asarray(s["wall"]["sigma_r"]) >= 0)
     assert np.all(np.asarray(s["section"]["sigma_z_mean"]) > 0)
-    np.testing.assert_allclose(
-        s["loading_end_sigma_z_mean"], s["reaction_top"] / (np.pi * 37.5**2), rtol=1e-14
-    )
+    # the platen force per area is the mean of the stress field over the loaded face (nodal
+    # recovery on the face, integrated 2 pi r dr): an independent route from the reactions
+    face = face_section(res.system, res.last.state.stress, "top")
+    r = face["r"]
+    mean = np.trapezoid(face["sigma_z"] * 2 * np.pi * r, r) / (np.pi * 37.5**2)
+    assert mean == pytest.approx(s["loading_end_sigma_z_mean"], rel=2e-3)
     assert set(s["wall"]["status"]) <= {"open", "stick", "slip"}

@@ -12,27 +12,25 @@ import sys
 
 import typer
 
+# command modules register themselves on ``app`` (defined in .application, so that they
+# import it from there and not from this package, which imports them)
+from granucol.cli import cases as _cases  # noqa: F401
+from granucol.cli import constitutive as _constitutive  # noqa: F401
+from granucol.cli import dem as _dem  # noqa: F401
+from granucol.cli import export as _export  # noqa: F401
+from granucol.cli import fem as _fem  # noqa: F401
+from granucol.cli import fit as _fit  # noqa: F401
+from granucol.cli import fit_all as _fit_all  # noqa: F401
+from granucol.cli import fourier_bessel as _fourier_bessel  # noqa: F401
+from granucol.cli import janssen as _janssen  # noqa: F401
+from granucol.cli import mobilize as _mobilize  # noqa: F401
+from granucol.cli import report as _report  # noqa: F401
+from granucol.cli import study as _study  # noqa: F401
+from granucol.cli import verify as _verify  # noqa: F401
+from granucol.cli.application import app
 from granucol.errors import ConvergenceError, InputError
 
-app = typer.Typer(
-    name="granucol",
-    help="Granular columns in tubes: Janssen, Fourier-Bessel, FEM and the mobilization force.",
-    add_completion=False,
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    rich_markup_mode=None,
-)
-
-# command modules register themselves on ``app``
-from granucol.cli import cases as _cases  # noqa: E402,F401
-from granucol.cli import constitutive as _constitutive  # noqa: E402,F401
-from granucol.cli import fem as _fem  # noqa: E402,F401
-from granucol.cli import fit as _fit  # noqa: E402,F401
-from granucol.cli import fourier_bessel as _fourier_bessel  # noqa: E402,F401
-from granucol.cli import janssen as _janssen  # noqa: E402,F401
-from granucol.cli import mobilize as _mobilize  # noqa: E402,F401
-from granucol.cli import report as _report  # noqa: E402,F401
-from granucol.cli import study as _study  # noqa: E402,F401
+__all__ = ["app", "main", "run"]
 
 
 def _fail(message: str, code: int) -> int:

@@ -2,31 +2,33 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Annotated
 
 import typer
 
 from granucol.cases import bundled_cases, load_case
-from granucol.cli import app
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
     Outputs,
     SetOption,
+    command_group,
     console,
     emit,
     resolve_case,
 )
 from granucol.io import write_json
 
-case_app = typer.Typer(help="Inspect case files.", no_args_is_help=True)
-app.add_typer(case_app, name="case")
+case_app = command_group("case", "Inspect case files.")
 
 
 @app.command("cases")
 def cases_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -52,33 +54,20 @@ def cases_command(
 @case_app.command("show")
 def case_show(
     name: Annotated[str | None, typer.Argument(help="Case name or path (default: --case).")] = None,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
 ) -> None:
-    """Print a case with every value in resolved units."""
+    """Print a case as a TOML case file (every value with its unit) that --case accepts."""
     resolved = resolve_case(name or case, set_)
     outputs = Outputs(out)
     display = resolved.to_display()
     payload = {"case": display, "internal": resolved.model_dump()}
+    text = resolved.to_toml()
 
     def render() -> None:
-        con = console()
-        con.print(f"# {resolved.name}: {resolved.description}")
-        _print_section(con, display, "")
+        sys.stdout.write(text)  # not through rich: the text must stay exactly TOML
 
     outputs.write(f"{resolved.name}.json", lambda p: write_json(p, payload))
     emit(payload, as_json, render)
-
-
-def _print_section(con, data: dict, prefix: str) -> None:
-    scalars = {k: v for k, v in data.items() if not isinstance(v, dict)}
-    if prefix and scalars:
-        con.print(f"\n[{prefix}]", markup=False)
-    for key, value in scalars.items():
-        if prefix:
-            con.print(f"{key} = {value}", markup=False)
-    for key, value in data.items():
-        if isinstance(value, dict):
-            _print_section(con, value, f"{prefix}.{key}" if prefix else key)

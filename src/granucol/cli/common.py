@@ -9,7 +9,9 @@ bad input never leaves a partial output file.
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Mapping
+import tempfile
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -40,9 +42,38 @@ OutOption = Annotated[
 DEFAULT = DEFAULT_CASE
 
 
+def command_group(name: str, help: str) -> typer.Typer:
+    """The group ``granucol NAME ...`` (its help without a subcommand), on the application."""
+    from granucol.cli.application import app
+
+    group = typer.Typer(help=help, no_args_is_help=True)
+    app.add_typer(group, name=name)
+    return group
+
+
+@contextmanager
+def option_names(flags: Mapping[str, str]) -> Iterator[None]:
+    """Show library errors that name a Python parameter with the option that set it.
+
+    The library names its own parameters (``field="min_stress"``); a command maps
+    them to its flags (``{"min_stress": "--min-stress"}``). Other fields pass as they are.
+    """
+    try:
+        yield
+    except InputError as exc:
+        if exc.field in flags:
+            raise InputError(exc.message, field=flags[exc.field]) from None
+        raise
+
+
+#: the fields :mod:`granucol.cases` uses for the case reference and the ``key=value`` pairs
+CASE_FLAGS = {"case": "--case", "overrides": "--set"}
+
+
 def resolve_case(case: str, sets: list[str] | None) -> Case:
     """Load ``--case`` and apply every ``--set`` in order."""
-    return load_case(case, dict(parse_set(sets or [])) or None)
+    with option_names(CASE_FLAGS):
+        return load_case(case, dict(parse_set(sets or [])) or None)
 
 
 def quantity_option(value: str | None, dimension: str, name: str) -> float | None:
@@ -57,6 +88,21 @@ def quantity_option(value: str | None, dimension: str, name: str) -> float | Non
         raise InputError(exc.message, field=name) from None
 
 
+def warn(message: str) -> None:
+    """One warning line on stderr (never on stdout, so --json output stays one object)."""
+    sys.stderr.write("warning: " + " ".join(message.split()) + "\n")
+
+
+def wall_regime(case: Case) -> dict[str, Any]:
+    """The wall regime of ``case`` for the JSON, warning on stderr for a rough wall."""
+    from granucol.janssen import wall_regime_of_case
+
+    regime = wall_regime_of_case(case)
+    if regime.rough_wall:
+        warn(regime.warning())
+    return regime.to_dict()
+
+
 def emit(payload: Mapping[str, Any], as_json: bool, render: Callable[[], None]) -> None:
     """Print ``payload`` as one JSON object, or call ``render`` for people."""
     if as_json:
@@ -65,14 +111,54 @@ def emit(payload: Mapping[str, Any], as_json: bool, render: Callable[[], None]) 
         render()
 
 
+def check_writable_folder(folder: Path, option: str = "--out") -> Path:
+    """Refuse, before any computation, a folder that cannot be created or written in.
+
+    Nothing is created: the nearest existing ancestor must be a folder that
+    accepts a (temporary, removed at once) file, which also holds for root and
+    read-only file systems, where permission bits say nothing.
+    """
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"{folder} exists and is not a folder", field=option)
+    ancestor = folder.absolute()
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(f"cannot create {folder}: {ancestor} is not a folder", field=option)
+    try:
+        with tempfile.NamedTemporaryFile(dir=ancestor, prefix=".granucol-write-test-"):
+            pass
+    except OSError as exc:
+        raise InputError(f"cannot write in {ancestor}: {exc.strerror or exc}",
+                         field=option) from None
+    return folder
+
+
+def check_writable_file(path: Path, option: str) -> Path:
+    """Refuse, before any computation, a file path that cannot be written."""
+    if path.is_dir():
+        raise InputError(f"{path} is a folder", field=option)
+    check_writable_folder(path.parent, option)
+    return path
+
+
+@contextmanager
+def writing(path: Path, option: str) -> Iterator[None]:
+    """Turn a failed write of ``path`` (disk full, folder gone) into exit 2 naming ``option``."""
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror or exc}", field=option) from None
+
+
 class Outputs:
     """Collects writers for ``--out DIR`` and runs them only at the end."""
 
     def __init__(self, folder: Path | None):
         self.folder = folder
         self.written: list[Path] = []
-        if folder is not None and folder.exists() and not folder.is_dir():
-            raise InputError(f"{folder} exists and is not a folder", field="--out")
+        if folder is not None:
+            check_writable_folder(folder, "--out")
 
     @property
     def enabled(self) -> bool:
@@ -85,9 +171,10 @@ class Outputs:
     def write(self, name: str, writer: Callable[[Path], Any]) -> None:
         if self.folder is None:
             return
-        self.folder.mkdir(parents=True, exist_ok=True)
         path = self.folder / name
-        writer(path)
+        with writing(path, "--out"):  # checked at the start; the disk may still fill up
+            self.folder.mkdir(parents=True, exist_ok=True)
+            writer(path)
         self.written.append(path)
 
 
@@ -97,14 +184,24 @@ def print_written(outputs: Outputs) -> None:
         console().print("wrote: " + ", ".join(str(p) for p in outputs.written))
 
 
+def print_each_written(con: Any, outputs: Outputs) -> None:
+    """One indented ``wrote PATH`` line per file ``--out`` received (after a summary)."""
+    for path in outputs.written:
+        con.print(f"  wrote {path}")
+
+
 def console():
     from rich.console import Console
 
     return Console(stderr=False, highlight=False, soft_wrap=True, markup=False)
 
 
-def progress(disable: bool):
-    """A rich progress bar on stderr (disabled for --json)."""
+def progress(disable: bool, load: bool = False):
+    """A rich progress bar on stderr (disabled for --json).
+
+    ``load``: the task counts percent of the load (an FEM run, total 100), shown
+    as "load 17 %" rather than a count that reads like steps.
+    """
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -119,7 +216,8 @@ def progress(disable: bool):
     return Progress(
         TextColumn("{task.description}"),
         BarColumn(),
-        MofNCompleteColumn(),  # "n/?" while the total is unknown (an FEM run's steps)
+        # "n/?" while the total is unknown (an FEM run's steps)
+        TextColumn("load {task.percentage:.0f} %") if load else MofNCompleteColumn(),
         TimeRemainingColumn(),
         console=Console(stderr=True),
         disable=disable,

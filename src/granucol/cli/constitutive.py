@@ -11,8 +11,10 @@ from typing import Annotated, Any
 
 import typer
 
-from granucol.cli import app
+from granucol.choices import MATERIAL_MODELS, one_of
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
@@ -37,7 +39,7 @@ ModelOption = Annotated[
     str | None,
     typer.Option(
         "--model",
-        help="elastic | drucker-prager | cap | cap-thesis (same as --set material.model=...).",
+        help=f"{one_of(MATERIAL_MODELS, ' | ')} (same as --set material.model=...).",
     ),
 ]
 IncrementsOption = Annotated[
@@ -52,7 +54,7 @@ PressureOption = Annotated[
     ),
 ]
 
-MODELS = ("elastic", "drucker-prager", "cap", "cap-thesis")
+MODELS = MATERIAL_MODELS
 
 
 def _setup(case: str, sets: list[str] | None, model: str | None, increments: int):
@@ -156,7 +158,7 @@ def _finish(
 
 @point_app.command("hydrostatic")
 def hydrostatic_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -184,7 +186,7 @@ def hydrostatic_command(
 
 @point_app.command("triaxial")
 def triaxial_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -213,7 +215,7 @@ def triaxial_command(
 
 @point_app.command("oedometer")
 def oedometer_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -242,7 +244,7 @@ def oedometer_command(
 @point_app.command("path")
 def path_command(
     file: Annotated[Path, typer.Argument(help="CSV: rr,zz,tt,rz,ctrl_rr,...,[increments].")],
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,

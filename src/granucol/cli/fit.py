@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
-from granucol.cases import bundled_cases
-from granucol.cli import app
+from granucol.choices import DP_MATCHINGS, one_of
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
@@ -18,6 +20,7 @@ from granucol.cli.common import (
     SetOption,
     console,
     emit,
+    option_names,
     print_written,
     quantity_option,
     resolve_case,
@@ -31,10 +34,15 @@ fit_app = typer.Typer(
 )
 app.add_typer(fit_app, name="fit")
 
+#: parameters of granucol.identification shown as the options that set them
+FIT_FLAGS = {"phi_deg": "--phi", "cohesion": "--cohesion", "matching": "--matching",
+             "volume": "--volume", "cap_from": "--cap-from", "calibrate": "--calibrate-cap",
+             "folder": "DIR"}
+
 FileArg = Annotated[Path, typer.Argument(help="CSV file (format: docs/identification.md).")]
 MatchingOption = Annotated[
     str | None,
-    typer.Option("--matching", help="Drucker-Prager matching: outer, inner or plane-strain "
+    typer.Option("--matching", help=f"Drucker-Prager matching: {one_of(DP_MATCHINGS)} "
                  "(default: the case's material.dp_matching)."),
 ]
 ReversalOption = Annotated[
@@ -56,7 +64,10 @@ def _finish(
     if outputs.enabled:
         # every figure is drawn before the first file is written: a plotting error leaves
         # no partial output (the plot functions select the Agg backend)
-        drawn = {name: make() for name, make in figures.items()}
+        from granucol.plots.identification import data_source
+
+        with data_source(payload.get("file")):  # synthetic example data are labelled so
+            drawn = {name: make() for name, make in figures.items()}
         outputs.write(f"{stem}.json", lambda p: write_json(p, payload))
         for name, fig in drawn.items():
             outputs.write(name, lambda p, fig=fig: save_figure(p, fig))
@@ -95,7 +106,7 @@ def _matching(value: str | None, case) -> str:
 @fit_app.command("friction")
 def fit_friction_command(
     file: FileArg,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -143,7 +154,7 @@ FitROption = Annotated[
 @fit_app.command("oedometer")
 def fit_oedometer_command(
     file: FileArg,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -179,7 +190,8 @@ def fit_oedometer_command(
         if flowmeter is not None:
             from granucol.identification.hardening import load_flowmeter
 
-            h = load_flowmeter(flowmeter, _volume(volume), 200)
+            with option_names(FIT_FLAGS):
+                h = load_flowmeter(flowmeter, _volume(volume), 200)
             flow = (h.W.value, h.D.value, str(flowmeter))
         else:
             flow = (c.material.cap.W, c.material.cap.D, f"case {c.name}")
@@ -216,7 +228,7 @@ def _calibrate(file, fixed, R0, fit_R, flow, fit, figures, lines) -> dict[str, A
 @fit_app.command("triaxial")
 def fit_triaxial_command(
     file: FileArg,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -244,7 +256,7 @@ def _check_reversal(reversal: float) -> None:
 @fit_app.command("failure")
 def fit_failure_command(
     file: FileArg,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -256,7 +268,8 @@ def fit_failure_command(
 
     c = resolve_case(case, set_)
     outputs = Outputs(out)
-    fit = load_failure(file, _matching(matching, c))
+    with option_names(FIT_FLAGS):
+        fit = load_failure(file, _matching(matching, c))
     payload = {"file": str(file), **fit.to_dict()}
     figures = {"fig4_12_mohr_circles.png": lambda: plots.mohr_circles(fit)}
     _finish(outputs, "failure", payload, figures, as_json,
@@ -291,7 +304,7 @@ def _bootstrap(n: int) -> int:
 @fit_app.command("flowmeter")
 def fit_flowmeter_command(
     file: FileArg,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -305,7 +318,8 @@ def fit_flowmeter_command(
 
     resolve_case(case, set_)
     outputs = Outputs(out)
-    fit = load_flowmeter(file, _volume(volume), _bootstrap(bootstrap), seed)
+    with option_names(FIT_FLAGS):
+        fit = load_flowmeter(file, _volume(volume), _bootstrap(bootstrap), seed)
     payload = {"file": str(file), **fit.to_dict()}
     _finish(outputs, "flowmeter", payload, {"fig4_13_hardening.png": lambda: plots.hardening(fit)},
             as_json, [f"W = {_pm(fit.W)}", f"D = {_pm(fit.D)} 1/MPa",
@@ -315,7 +329,7 @@ def fit_flowmeter_command(
 @fit_app.command("weight-volume")
 def fit_weight_volume_command(
     file: FileArg,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -336,86 +350,11 @@ def fit_weight_volume_command(
     ])
 
 
-@fit_app.command("all")
-def fit_all_command(
-    folder: Annotated[Path, typer.Argument(help="Folder with the standard lab file names.")],
-    case: CaseOption = "alumina-pmma",
-    set_: SetOption = None,
-    as_json: JsonOption = False,
-    out: OutOption = None,
-    write_case: Annotated[
-        Path | None, typer.Option("--write-case", help="Write the fitted material as a case "
-                                  "file (TOML) that every command accepts.")
-    ] = None,
-    volume: VolumeOption = None,
-    matching: MatchingOption = None,
-    bootstrap: BootstrapOption = 200,
-    calibrate_cap: CalibrateOption = False,
-    cap_from: Annotated[
-        str, typer.Option("--cap-from", help="W, D for the case file: flowmeter (eq 4.14, the "
-                          "thesis's route) or oedometer (needs --calibrate-cap).")
-    ] = "flowmeter",
-) -> None:
-    """Fit every lab file in DIR; optionally write a case file with the fitted keys."""
-    from granucol.identification.lab import fit_folder
-    from granucol.identification.lab import write_case as write_case_file
-    from granucol.plots import identification as plots
-
-    c = resolve_case(case, set_)
-    outputs = Outputs(out)
-    if write_case is not None and write_case.suffix != ".toml":
-        raise InputError(f"must end in .toml, got {write_case.name!r}", field="--write-case")
-    lab = fit_folder(folder, c.column.radius, _volume(volume), _matching(matching, c),
-                     _bootstrap(bootstrap), calibrate=c if calibrate_cap else None,
-                     cap_from=cap_from)
-    if matching is not None:
-        lab.dp_matching = lab.fits["failure"].matching if "failure" in lab.fits else matching
-    base = case if case in bundled_cases() and not Path(case).exists() else str(
-        Path(case).resolve())
-    payload: dict[str, Any] = {"folder": str(folder), **lab.to_dict()}
-    figure_makers = {
-        "friction": {"fig4_2_radial_stress.png": plots.friction_radial,
-                     "fig4_3_wall_shear.png": plots.friction_shear,
-                     "fig4_4_mu.png": plots.friction_mu},
-        "oedometer": {"fig4_9_oedometer.png": plots.oedometer},
-        "triaxial": {"fig4_10_triaxial.png": plots.triaxial},
-        "failure": {"fig4_12_mohr_circles.png": plots.mohr_circles},
-        "flowmeter": {"fig4_13_hardening.png": plots.hardening},
-    }
-    figures = {fname: (lambda make=make, fit=lab.fits[name]: make(fit))
-               for name, makers in figure_makers.items() if name in lab.fits
-               for fname, make in makers.items()}
-    units = payload.get("case_key_units", {})
-    lines = [(f"{key} = {value:.6g}" if isinstance(value, float) else f"{key} = {value}")
-             + (f" {units[key]}" if units.get(key) else "")
-             for key, value in payload["case_keys"].items()]
-    lines.insert(0, f"fitted {', '.join(lab.fits)} from {folder}")
-    if lab.cap_calibration is not None:
-        from granucol.identification.hardening import HardeningFit
-
-        cc, cmp_ = lab.cap_calibration, lab.cap_comparison or {}
-        flow = lab.fits.get("flowmeter")
-        ref = (flow.W.value, flow.D.value) if isinstance(flow, HardeningFit) else (
-            c.material.cap.W, c.material.cap.D)
-        oed = lab.fits["oedometer"]
-        figures["fig4_9_cap_calibration.png"] = lambda: plots.cap_calibration(cc, ref, oed)
-        lines.append(f"cap from the oedometer curve: W = {cc.W.value:.4g}, D = {cc.D.value:.4g}"
-                     f" 1/MPa; the {cmp_.get('reference')} cap needs "
-                     f"{cmp_.get('strain_ratio_flowmeter_over_measured', 0):.3g} times the "
-                     "measured axial strain")
-    if write_case is not None:
-        write_case_file(write_case, lab, base)  # validated, atomic; after every fit succeeded
-        payload["case_file"] = str(write_case)
-        payload["base"] = base
-        lines.append(f"case file: {write_case} (base {base})")
-    _finish(outputs, "fit_all", payload, figures, as_json, lines)
-
-
 @fit_app.command("poisson")
 def fit_poisson_command(
     E: Annotated[str, typer.Option("--E", help="Young's modulus, units allowed (15MPa).")],
     M: Annotated[str, typer.Option("--M", help="Constrained modulus, units allowed (21.5MPa).")],
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -448,7 +387,7 @@ def fit_drucker_prager_command(
         str, typer.Option("--cohesion", help="Cohesion, units allowed (0MPa).")
     ] = "0 MPa",
     matching: MatchingOption = None,
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -462,8 +401,8 @@ def fit_drucker_prager_command(
     coh = quantity_option(cohesion, "stress", "--cohesion")
     assert phi_deg is not None and coh is not None
     m = _matching(matching, c)
-    alpha, k = drucker_prager_from_mohr_coulomb(phi_deg, coh, m)
-    import math
+    with option_names(FIT_FLAGS):
+        alpha, k = drucker_prager_from_mohr_coulomb(phi_deg, coh, m)
 
     payload = {"alpha": alpha, "k": k, "phi_deg": phi_deg, "cohesion": coh, "matching": m,
                "cone_angle_deg": math.degrees(math.atan(alpha)),

@@ -8,8 +8,9 @@ import numpy as np
 import typer
 
 from granucol import fourier_bessel as fb
-from granucol.cli import app
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
@@ -29,7 +30,7 @@ RADIAL_POINTS = 41
 
 @app.command("fourier-bessel")
 def fourier_bessel_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -58,14 +59,7 @@ def fourier_bessel_command(
     """Fourier-Bessel solution (Janssen-shear wall), mu_close and the K(z) iteration."""
     c = resolve_case(case, set_)
     outputs = Outputs(out)
-    if terms is not None and terms < 1:
-        raise InputError(f"must be >= 1, got {terms}", field="--terms")
-    if iterations is not None and iterations < 0:
-        raise InputError(f"must be >= 0, got {iterations}", field="--iterations")
-    if not 2 <= points <= 100_000:
-        raise InputError(f"must lie in [2, 100000], got {points}", field="--points")
-    if method not in ("regression", "profile"):
-        raise InputError(f"must be 'regression' or 'profile', got {method!r}", field="--method")
+    _check_options(terms, iterations, points, method)
     L = quantity_option(sampling_length, "length", "--sampling-length")
     try:
         problem = fb.from_case(c, terms=terms, sampling_length=L)
@@ -77,7 +71,32 @@ def fourier_bessel_command(
     z = np.linspace(0.0, problem.length, points)
     chosen: Literal["regression", "profile"] = "profile" if method == "profile" else "regression"
     result = fb.improve(problem, n_iter, z=z, method=chosen)
-    payload = {
+    payload = _payload(problem, result, z, method)
+    if outputs.enabled:
+        _write_outputs(outputs, problem, result, n_iter)
+
+    def render() -> None:
+        _render(c.name, problem, result, method)
+        print_written(outputs)
+
+    emit(payload, as_json, render)
+
+
+def _check_options(terms: int | None, iterations: int | None, points: int, method: str) -> None:
+    if terms is not None:
+        fb.check_terms(terms, "--terms")
+    if iterations is not None and iterations < 0:
+        raise InputError(f"must be >= 0, got {iterations}", field="--iterations")
+    if not 2 <= points <= 100_000:
+        raise InputError(f"must lie in [2, 100000], got {points}", field="--points")
+    if method not in ("regression", "profile"):
+        raise InputError(f"must be 'regression' or 'profile', got {method!r}", field="--method")
+
+
+def _payload(
+    problem: fb.FourierBesselProblem, result: fb.Improvement, z: np.ndarray, method: str
+) -> dict:
+    return {
         "z": z,
         "iterations": [
             {
@@ -96,28 +115,24 @@ def fourier_bessel_command(
         "units": {"z": "mm", "sampling_length": "mm"},
     }
 
-    if outputs.enabled:
-        _write_outputs(outputs, problem, result, n_iter)
 
-    def render() -> None:
-        con = console()
+def _render(name: str, problem: fb.FourierBesselProblem, result: fb.Improvement,
+            method: str) -> None:
+    con = console()
+    con.print(
+        f"Fourier-Bessel '{name}': N = {problem.terms}, L = {problem.sampling_length:g} mm, "
+        f"Lcyl = {problem.length:g} mm, R = {problem.radius:g} mm, nu = {problem.nu:g}, "
+        f"mu = {problem.mu:g}, K0 = {problem.K:.4f}, K(z) update: {method}"
+    )
+    con.print(
+        f"{'iteration':>9} {'K min':>8} {'K max':>8} {'mu_close err max':>17} {'err mean':>9}"
+    )
+    for it in result.iterations:
+        err = it.error(problem.mu)
         con.print(
-            f"Fourier-Bessel '{c.name}': N = {problem.terms}, L = {problem.sampling_length:g} mm, "
-            f"Lcyl = {problem.length:g} mm, R = {problem.radius:g} mm, nu = {problem.nu:g}, "
-            f"mu = {problem.mu:g}, K0 = {problem.K:.4f}, K(z) update: {method}"
+            f"{it.index:>9d} {it.K.min():8.4f} {it.K.max():8.4f} "
+            f"{100 * err['max']:16.3f}% {100 * err['mean']:8.3f}%"
         )
-        con.print(
-            f"{'iteration':>9} {'K min':>8} {'K max':>8} {'mu_close err max':>17} {'err mean':>9}"
-        )
-        for it in result.iterations:
-            err = it.error(problem.mu)
-            con.print(
-                f"{it.index:>9d} {it.K.min():8.4f} {it.K.max():8.4f} "
-                f"{100 * err['max']:16.3f}% {100 * err['mean']:8.3f}%"
-            )
-        print_written(outputs)
-
-    emit(payload, as_json, render)
 
 
 def _write_outputs(
@@ -126,6 +141,7 @@ def _write_outputs(
     """Compute every figure and data set first, then write them (no partial output)."""
     import xarray as xr
 
+    from granucol import figure_data as views
     from granucol.plots import fourier_bessel as plots
 
     z = result.z
@@ -154,10 +170,11 @@ def _write_outputs(
     base = result.iterations[0].solution.fields(r, z)
     # each figure is rendered to PNG bytes and closed at once; files are written at the end
     rendered = {
-        "fig3_8_eigenfunctions.png": _png(plots.eigenfunctions(problem)),
-        "fig3_9_periodicity.png": _png(plots.periodicity(problem)),
-        "fig3_10_sampling_error.png": _png(plots.sampling_error(problem)),
-        "fig3_11_truncation_error.png": _png(plots.truncation_error(problem)),
+        "fig3_8_eigenfunctions.png": _png(plots.eigenfunctions(views.eigenfunctions(problem))),
+        "fig3_9_periodicity.png": _png(plots.periodicity(views.periodicity(problem))),
+        "fig3_10_sampling_error.png": _png(plots.sampling_error(views.sampling_error(problem))),
+        "fig3_11_truncation_error.png": _png(plots.truncation_error(
+            views.truncation_error(problem))),
         "fig3_12_mu_close.png": _png(
             plots.mu_close(z, result.iterations[0].mu_close, problem.mu, f"N = {problem.terms}")
         ),

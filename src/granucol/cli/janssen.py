@@ -9,8 +9,9 @@ import numpy as np
 import typer
 
 from granucol import janssen
-from granucol.cli import app
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
@@ -18,9 +19,11 @@ from granucol.cli.common import (
     SetOption,
     console,
     emit,
+    option_names,
     print_written,
     quantity_option,
     resolve_case,
+    wall_regime,
 )
 from granucol.errors import InputError
 from granucol.io import save_figure, write_csv, write_json, write_netcdf
@@ -38,7 +41,7 @@ def _points(points: int) -> int:
 
 @app.command("janssen")
 def janssen_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -64,6 +67,7 @@ def janssen_command(
         "tau_w": ds["tau_w"].values,
         "K": ds.attrs["K"],
         "mu": c.wall.mu,
+        **wall_regime(c),
         "units": {"z": "mm", "stress": "MPa"},
         "sign_convention": "compression-positive",
     }
@@ -98,7 +102,7 @@ def _write_janssen_outputs(outputs: Outputs, c, ds) -> None:
 
 @app.command("design-spring")
 def design_spring_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -121,7 +125,8 @@ def design_spring_command(
     if not math.isfinite(safety_factor):
         raise InputError("must be finite", field="--safety-factor")
     column = janssen.column_from_case(c)
-    design = column.spring_design(sigma_min, c.column.length, safety_factor)
+    with option_names({"min_stress": "--min-stress", "safety_factor": "--safety-factor"}):
+        design = column.spring_design(sigma_min, c.column.length, safety_factor)
     payload: dict = {
         "min_stress": design.min_stress,
         "safety_factor": design.safety_factor,
@@ -132,6 +137,7 @@ def design_spring_command(
         "length": design.length,
         "K": column.K,
         "mu": c.wall.mu,
+        **wall_regime(c),
         "units": {"stress": "MPa", "force": "N", "length": "mm"},
     }
     if spring_force is not None:

@@ -8,8 +8,9 @@ from typing import Annotated
 import typer
 
 from granucol import report
-from granucol.cli import app
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
@@ -25,16 +26,24 @@ from granucol.io import write_json, write_text
 
 @app.command("report")
 def report_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
     quick: Annotated[
         bool, typer.Option("--quick", help="Coarser meshes and fewer terms (for a first look).")
     ] = False,
+    dem: Annotated[
+        bool, typer.Option("--dem", help="Run the full discrete element cross-check on the "
+                           "case (LAMMPS; minutes to an hour) instead of the stored run.")
+    ] = False,
 ) -> None:
     """Run the reference analyses and write report.html (every reproduced thesis figure)."""
     c = resolve_case(case, set_)
+    if dem:
+        from granucol.dem import load_lammps
+
+        load_lammps()  # exit 2 with the install line before any section runs
     outputs = Outputs(out or Path("granucol-report"))
     with progress(disable=as_json) as bar:
         task = bar.add_task("report", total=len(report.SECTIONS))
@@ -43,7 +52,7 @@ def report_command(
             bar.update(task, description=title, advance=0 if bar.tasks[0].completed == 0
                        and title == report.SECTIONS[0][1] else 1)
 
-        sections = report.run_sections(c, quick=quick, on_section=advance)
+        sections = report.run_sections(c, quick=quick, on_section=advance, dem=dem)
         bar.update(task, completed=len(report.SECTIONS))
     page = report.render_html(c, sections)
     rows = [vars(r) for s in sections for r in s.rows]

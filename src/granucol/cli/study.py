@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
+import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from granucol import studies
-from granucol.cli import app
+from granucol.cli.application import app
 from granucol.cli.common import (
+    DEFAULT_CASE,
     CaseOption,
     JsonOption,
     OutOption,
@@ -20,14 +24,14 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import InputError
-from granucol.io import write_csv, write_netcdf
+from granucol.io import hold_folder, write_netcdf
 
 study_app = typer.Typer(help="Sweeps, Monte Carlo and Sobol' sensitivity on Dask.",
                         no_args_is_help=True)
 app.add_typer(study_app, name="study")
 
 MethodOption = Annotated[
-    str, typer.Option("--method", help="janssen | fourier-bessel | fem")
+    str, typer.Option("--method", help="janssen | fourier-bessel | fem | dem")
 ]
 SchedulerOption = Annotated[
     str | None,
@@ -47,59 +51,116 @@ SeedOption = Annotated[int | None, typer.Option("--seed", help="Seed (default: c
 
 DEFAULT_OUT = Path("granucol-study")
 
+#: the library's parameter names (granucol.studies) -> the options of these commands
+FLAGS = {"method": "--method", "seed": "--seed", "n": "--samples", "values": "--samples",
+         "vary": "--vary", "store": "--out", "probability": "--probability",
+         "confidence": "--confidence", "scheduler": "--scheduler", "workers": "--workers"}
+
+
+@contextlib.contextmanager
+def option_names() -> Iterator[None]:
+    """Re-raise a library error about a Python parameter as one about its command option."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.field not in FLAGS:
+            raise
+        raise InputError(exc.message, field=FLAGS[exc.field]) from None
+
 
 def _check_common(method: str, workers: int | None) -> None:
-    studies.method_function(method)
+    with option_names():
+        studies.method_function(method)
     if workers is not None and workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="--workers")
 
 
-def _execute(kind, method, case, samples, out, scheduler, workers, fresh, as_json, seed,
-             extra=None):
-    folder = out or DEFAULT_OUT
+def warn(message: str) -> None:
+    """A warning for people on stderr (never on the --json stdout)."""
+    sys.stderr.write("warning: " + " ".join(message.split()) + "\n")
+
+
+def check_folder(folder: Path) -> Path:
     if folder.exists() and not folder.is_dir():
         raise InputError(f"{folder} exists and is not a folder", field="--out")
+    return folder
+
+
+def _execute(kind, method, case, samples, folder, scheduler, workers, fresh, as_json, seed,
+             extra=None):
     store = folder / f"samples-{kind}-{method}"
-    if fresh and store.exists():
-        for p in store.glob("*.json"):
-            p.unlink()
-    with progress(disable=as_json) as bar:
+    with progress(disable=as_json) as bar, option_names():
         task = bar.add_task(f"{kind} ({method})", total=len(samples))
         result = studies.run_study(
             kind, method, case, samples, store=store, scheduler=scheduler, workers=workers,
-            seed=seed, extra=extra,
+            seed=seed, extra=extra, fresh=fresh, on_warning=warn,
             on_progress=lambda done, total: bar.update(task, completed=done),
         )
-    return folder, result
+    return result
+
+
+def executor_line(result: studies.StudyResult) -> str:
+    """Where the samples ran: inline (this process) or on Dask."""
+    return f"samples computed {'inline' if result.executor == 'inline' else 'on Dask'}" \
+           f" (executor: {result.executor})"
+
+
+def _seed(c, seed: int | None) -> int:
+    """``--seed``, or the case's ``uncertainty.seed``: an error names the one given."""
+    if seed is None:
+        return studies.check_seed(c.uncertainty.seed, field="uncertainty.seed")
+    with option_names():
+        return studies.check_seed(seed)
+
+
+def _describe(sample: studies.Sample) -> str:
+    def value(key: str, v) -> str:
+        if not isinstance(v, int | float):
+            return f"{key} = {v}"
+        units = studies.key_units(key)
+        return f"{key} = {v:g}" + ("" if units == "1" else f" {units}")
+
+    values = ", ".join(value(k, v) for k, v in sample.overrides.items())
+    return f"sample {sample.index}" + (f" ({values})" if values else "")
+
+
+def failure_lines(result: studies.StudyResult, limit: int = 20) -> list[str]:
+    """One line per failed sample with its reason (the first ``limit``)."""
+    failures = result.failures()
+    lines = [f"{_describe(s)} failed: {error}" for s, error in failures[:limit]]
+    if len(failures) > limit:
+        lines.append(f"... and {len(failures) - limit} more failed samples (see the CSV)")
+    return lines
 
 
 def _finish(folder: Path, result: studies.StudyResult, payload: dict, as_json: bool,
             lines: list[str]) -> None:
-    dataset_path = folder / f"study_{result.kind}_{result.method}.nc"
-    write_netcdf(dataset_path, result.to_dataset())
-    table = {k: [r.get(k) if r.get(k) is not None else float("nan") for r in result.rows()]
-             for k in result.rows()[0] if k != "error"} if result.rows() else {}
-    numeric = {k: v for k, v in table.items() if all(isinstance(x, int | float) for x in v)}
-    if numeric:
-        write_csv(folder / f"study_{result.kind}_{result.method}.csv",
-                  {k.replace(".", "_"): v for k, v in numeric.items()})
-    payload = {"results": result.rows(), "dataset": str(dataset_path), **payload}
+    stem = f"study_{result.kind}_{result.method}"
+    dataset_path, csv_path = folder / f"{stem}.nc", folder / f"{stem}.csv"
+    dataset = result.to_dataset()  # everything is computed before the first file is written
+    payload = {"results": result.rows(), "dataset": str(dataset_path), "csv": str(csv_path),
+               "executor": result.executor, **payload}
+    write_netcdf(dataset_path, dataset)
+    studies.write_csv_table(csv_path, result)
 
     def render() -> None:
         con = console()
-        failed = sum(1 for o in result.outputs if not o.get("ok"))
+        failed = len(result.failures())
         con.print(f"{result.kind} with {result.method}: {len(result.samples)} samples"
                   + (f", {failed} failed" if failed else ""))
+        for line in failure_lines(result):
+            con.print("  " + line)
         for line in lines:
             con.print("  " + line)
-        con.print(f"  dataset: {dataset_path}")
+        con.print(f"  dataset: {dataset_path}, table: {csv_path}")
+        con.print(f"  {executor_line(result)}")
 
     emit(payload, as_json, render)
 
 
 @study_app.command("sweep")
 def sweep_command(
-    case: CaseOption = "alumina-pmma",
+    case: CaseOption = DEFAULT_CASE,
     set_: SetOption = None,
     as_json: JsonOption = False,
     out: OutOption = None,
@@ -116,15 +177,18 @@ def sweep_command(
     """Evaluate a method over the product grid of the varied keys."""
     c = resolve_case(case, set_)
     _check_common(method, workers)
-    grid = studies.parse_vary(vary or [])
-    for key, values in grid.items():  # validate every value before any work
-        for v in values:
-            c.with_overrides({key: v})
-    s = studies.check_seed(c.uncertainty.seed if seed is None else seed)
-    samples = studies.sweep_samples(grid, seed=s)
-    folder, result = _execute("sweep", method, c, samples, out, scheduler, workers, fresh,
-                              as_json, s, extra={"vary": grid})
-    _finish(folder, result, {}, as_json, [])
+    with option_names():
+        grid = studies.parse_vary(vary or [])
+        for key, values in grid.items():  # validate every value before any work
+            for v in values:
+                c.with_overrides({key: v})
+        s = _seed(c, seed)
+        samples = studies.sweep_samples(grid, seed=s)
+    folder = check_folder(out or DEFAULT_OUT)
+    with hold_folder(folder):  # a second run into this folder exits 2 naming this one
+        result = _execute("sweep", method, c, samples, folder, scheduler, workers, fresh,
+                          as_json, s, extra={"vary": grid})
+        _finish(folder, result, {}, as_json, [])
 
 
 @study_app.command("montecarlo")
@@ -153,13 +217,23 @@ def montecarlo_command(
         raise InputError(f"must lie in (0, 1), got {probability:g}", field="--probability")
     if not 0 < confidence < 1:
         raise InputError(f"must lie in (0, 1), got {confidence:g}", field="--confidence")
-    s = studies.check_seed(c.uncertainty.seed if seed is None else seed)
-    sample_list = studies.montecarlo_samples(c, samples, s)
-    folder, result = _execute("montecarlo", method, c, sample_list, out, scheduler, workers,
-                              fresh, as_json, s)
+    s = _seed(c, seed)
+    with option_names():
+        sample_list = studies.montecarlo_samples(c, samples, s,
+                                                 seed_key=studies.seed_key(method))
+    folder = check_folder(out or DEFAULT_OUT)
+    with hold_folder(folder):
+        result = _execute("montecarlo", method, c, sample_list, folder, scheduler, workers,
+                          fresh, as_json, s)
+        _finish_montecarlo(folder, result, probability, confidence, as_json)
+
+
+def _finish_montecarlo(folder: Path, result: studies.StudyResult, probability: float,
+                       confidence: float, as_json: bool) -> None:
     force = result.column("force")
     stats = {name: studies.summary(result.column(name)) for name in result.output_names}
-    reliability = studies.quantile_with_ci(force, probability, confidence)
+    with option_names():
+        reliability = studies.quantile_with_ci(force, probability, confidence)
     payload = {"summary": stats, "spring_force": reliability}
     lines = [f"force: mean {stats['force']['mean']:.4g} N, CoV {stats['force']['cov']:.1%}, "
              f"max/min {stats['force']['max_over_min']:.3g}",
@@ -184,10 +258,25 @@ def sobol_command(
     """Sobol' first-order and total indices of the mobilization force (SALib)."""
     c = resolve_case(case, set_)
     _check_common(method, workers)
-    s = studies.check_seed(c.uncertainty.seed if seed is None else seed)
-    problem, sample_list = studies.sobol_samples(c, samples, s)
-    folder, result = _execute("sobol", method, c, sample_list, out, scheduler, workers, fresh,
-                              as_json, s, extra={"problem": problem})
+    s = _seed(c, seed)
+    with option_names():
+        problem, sample_list = studies.sobol_samples(c, samples, s)
+    folder = check_folder(out or DEFAULT_OUT)
+    with hold_folder(folder):
+        result = _execute("sobol", method, c, sample_list, folder, scheduler, workers, fresh,
+                          as_json, s, extra={"problem": problem})
+        _finish_sobol(folder, result, problem, s, as_json)
+
+
+def _finish_sobol(folder: Path, result: studies.StudyResult, problem: dict, s: int,
+                  as_json: bool) -> None:
+    sample_list = result.samples
+    failures = result.failures()
+    if failures:  # Saltelli's estimators need every sample; say which failed and why
+        first, reason = failures[0]
+        raise InputError(f"{len(failures)} of {len(sample_list)} Sobol' samples failed (first: "
+                         f"{_describe(first)}: {reason}); narrow the distributions",
+                         field="uncertainty.parameters")
     indices = studies.sobol_indices(problem, result.column("force"), seed=s)
     lines = [f"{k}: S1 = {v['S1']:.3f} +- {v['S1_conf']:.3f}, ST = {v['ST']:.3f} +- "
              f"{v['ST_conf']:.3f}" for k, v in indices.items()]

@@ -39,14 +39,13 @@ __all__ = [
 
 def from_case(case: Any, model: str | None = None) -> Material:
     """The material of ``case.material`` (``model`` overrides ``case.material.model``)."""
+    from granucol.choices import MATERIAL_MODELS
     from granucol.errors import InputError
 
     mat = case.material
     name = model or mat.model
-    if name not in ("elastic", "drucker-prager", "cap", "cap-thesis"):
-        raise InputError(
-            "must be one of elastic, drucker-prager, cap, cap-thesis", field="material.model"
-        )
+    if name not in MATERIAL_MODELS:
+        raise InputError(f"must be one of {', '.join(MATERIAL_MODELS)}", field="material.model")
     if name == "elastic":
         return LinearElastic(mat.E, mat.nu)
     alpha, k = drucker_prager_constants(mat.phi_rad, mat.cohesion, mat.dp_matching)

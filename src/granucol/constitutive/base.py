@@ -1,24 +1,38 @@
-"""The material interface shared by every constitutive model (UMAT-like, vectorized).
+"""The one material interface of granucol (UMAT-like, vectorized over points).
 
-Contract
---------
-A :class:`Material` has ``name`` and ``state_names`` (the columns of its state array) and
+Contract (:class:`Material`)
+----------------------------
+A material has ``name`` and ``state_names`` (the columns of its state array) and
 
 ``initial_state(n) -> state``
     ``(n, n_state)`` float64 array of the state at the start of an analysis.
-``update(stress, state, dstrain) -> (stress_new, state_new, tangent)``
+``update(stress, state, dstrain, tangent="consistent") -> Update(stress, state, tangent, status)``
     ``stress`` ``(n, ncomp)``, ``state`` ``(n, n_state)``, ``dstrain`` ``(n, ncomp)``.
     ``ncomp`` is detected from ``shape[-1]``: 4 for axisymmetric components
     ``(rr, zz, tt, rz)``, 6 for 3D ``(xx, yy, zz, yz, xz, xy)``. Voigt notation with
-    ENGINEERING shear strains (``gamma_rz = 2 eps_rz``); TENSION positive.
-    Returns ``stress_new`` ``(n, ncomp)``, ``state_new`` ``(n, n_state)`` and the algorithmic
-    (consistent) tangent ``d stress_new / d strain_new`` ``(n, ncomp, ncomp)``, so that
-    ``dsigma = tangent @ dstrain`` with engineering shears. Inputs are never modified.
+    ENGINEERING shear strains (``gamma_rz = 2 eps_rz``); TENSION positive. Inputs are never
+    modified. The caller says which operator it wants (MGIS's integration types):
+
+    - ``"consistent"``: the algorithmic tangent ``d stress_new / d strain_new``
+      ``(n, ncomp, ncomp)`` of this update, so that ``dsigma = tangent @ dstrain``;
+    - ``"prediction"``: the operator for the first iterate of an increment, a function of the
+      start ``(stress, state)`` only (not of ``dstrain``): the material's estimate of the
+      tangent of continued loading (see each model; for the elastic and Drucker-Prager models
+      it is the consistent tangent at a zero increment);
+    - ``"none"``: no tangent (``Update.tangent`` is None) where only stresses are needed.
+
+    The stress and the state do not depend on the requested tangent.
+    ``status`` ``(n,)`` int64, per point (MGIS-style): 0 a plain update; > 0 integrated, with
+    notes (a bit field of ``STATUS_*``); < 0 the local integration FAILED (``-status`` is the
+    bit field, with a ``STATUS_*_NOT_CONVERGED`` bit): the stress and state of such a point
+    must not be accepted; the caller cuts the increment back (:func:`failed`).
 ``elastic_tangent(ncomp=4) -> (ncomp, ncomp)``
     The elastic stiffness in the same Voigt convention.
 
-Every model has a state column ``"regime"`` holding the regime of the last update:
-0 elastic, 1 cone, 2 cap, 3 corner, 4 apex (:data:`REGIME_NAMES`).
+:class:`MaterialBase` implements the bookkeeping (``n_state``, ``state_index``, ``regime``,
+``initial_state``) for the models of this package. Every model here has a state column
+``"regime"`` holding the regime of the last update: 0 elastic, 1 cone, 2 cap, 3 corner,
+4 apex (:data:`REGIME_NAMES`).
 
 Helpers here work on Voigt arrays: :func:`invariants` (I1, sqrt(J2), deviator) and the
 deviatoric projector; the invariant-space return algorithms of :mod:`.plasticity` use them.
@@ -27,6 +41,7 @@ deviatoric projector; the invariant-space return algorithms of :mod:`.plasticity
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Literal, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -39,9 +54,75 @@ REGIME_NAMES = ("elastic", "cone", "cap", "corner", "apex")
 
 SQRT2 = float(np.sqrt(2.0))
 
+TangentKind = Literal["consistent", "prediction", "none"]
+TANGENT_KINDS: tuple[str, ...] = ("consistent", "prediction", "none")
 
-class Material(ABC):
-    """A vectorized small-strain material (see the module docstring for the contract)."""
+#: per-point status bits (``Update.status``; negative where a ``*_NOT_CONVERGED`` bit is set)
+STATUS_OK = 0
+STATUS_CONE_TO_CORNER = 1  # the cone return crossed the retreating cap: corner return
+STATUS_NEAR_CORNER = 2  # cap trial beside the corner line (round-off): corner return
+STATUS_CAP_NOT_CONVERGED = 4  # failure: the cap's local Newton did not converge
+STATUS_CORNER_NOT_CONVERGED = 8  # failure: the corner's local Newton stopped at its maximum
+STATUS_CORNER_CLAMPED = 16  # corner below X = R k: the cap held at the origin
+STATUS_HELD_TANGENT = 32  # prediction: the tangent of the previous plastic regime
+STATUS_ORIGIN_TANGENT = 64  # prediction at the stress-free origin: the cap tangent
+STATUS_NOT_CONVERGED = 128  # cap-thesis: the regula falsi stopped unconverged (accepted)
+STATUS_FAILURES = STATUS_CAP_NOT_CONVERGED | STATUS_CORNER_NOT_CONVERGED
+
+
+class Update(NamedTuple):
+    """Result of :meth:`Material.update` (see the module docstring)."""
+
+    stress: np.ndarray  # (n, ncomp)
+    state: np.ndarray  # (n, n_state)
+    tangent: np.ndarray | None  # (n, ncomp, ncomp), None for tangent="none"
+    status: np.ndarray  # (n,) int64: 0 ok, > 0 ok with notes, < 0 failed
+
+
+def failed(status: np.ndarray) -> np.ndarray:
+    """Points whose local integration failed (``status < 0``)."""
+    return np.asarray(status) < 0
+
+
+def status_bits(status: np.ndarray) -> np.ndarray:
+    """The ``STATUS_*`` bit field of a status array (its absolute value)."""
+    return np.abs(np.asarray(status, dtype=np.int64))
+
+
+def signed_status(bits: np.ndarray) -> np.ndarray:
+    """Status from a bit field: negative where a failure bit is set."""
+    bits = np.asarray(bits, dtype=np.int64)
+    return np.where((bits & STATUS_FAILURES) != 0, -bits, bits)
+
+
+def check_tangent_kind(tangent: str) -> str:
+    if tangent not in TANGENT_KINDS:
+        raise ValueError(f"tangent must be one of {', '.join(TANGENT_KINDS)}; got {tangent!r}")
+    return tangent
+
+
+@runtime_checkable
+class Material(Protocol):
+    """A vectorized small-strain material: the interface the FE solver and the driver use."""
+
+    name: str
+    state_names: tuple[str, ...]
+
+    def initial_state(self, n: int) -> np.ndarray: ...
+
+    def update(
+        self,
+        stress: np.ndarray,
+        state: np.ndarray,
+        dstrain: np.ndarray,
+        tangent: TangentKind = "consistent",
+    ) -> Update: ...
+
+    def elastic_tangent(self, ncomp: int = 4) -> np.ndarray: ...
+
+
+class MaterialBase(ABC):
+    """Bookkeeping shared by the models of this package (implements :class:`Material`)."""
 
     name: str = "material"
     state_names: tuple[str, ...] = ("regime",)
@@ -60,9 +141,13 @@ class Material(ABC):
 
     @abstractmethod
     def update(
-        self, stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return ``(stress_new, state_new, tangent)`` for a strain increment."""
+        self,
+        stress: np.ndarray,
+        state: np.ndarray,
+        dstrain: np.ndarray,
+        tangent: TangentKind = "consistent",
+    ) -> Update:
+        """:class:`Update` for a strain increment (see the module docstring)."""
 
     @abstractmethod
     def elastic_tangent(self, ncomp: int = 4) -> np.ndarray:

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from granucol.constitutive.base import REGIME_NAMES, Material, invariants
+from granucol.constitutive.base import REGIME_NAMES, Material, failed, invariants
 from granucol.errors import ConvergenceError, InputError
 
 STRAIN = "strain"
@@ -36,6 +36,7 @@ STRESS = "stress"
 COMPONENTS = ("rr", "zz", "tt", "rz")
 STAGNATION = 1e-8  # accept a Newton residual that stops decreasing below this (relative)
 LINE_SEARCH_HALVINGS = 8  # at most 1/256 of a Newton step, then the step is taken anyway
+CUTBACKS = 4  # halvings of an increment whose local integration or Newton failed
 
 
 @dataclass(frozen=True)
@@ -133,8 +134,9 @@ def run_path(
     Convergence: ``|sigma_S - target_S| <= tol * max(|target|, |sigma|, 1e-6 E)`` where S are
     the stress-controlled components (or a residual below ``STAGNATION`` times that scale that
     stops decreasing after 5 iterations). Each Newton step is halved (up to
-    ``LINE_SEARCH_HALVINGS`` times) until the residual decreases. Raises
-    :class:`ConvergenceError` if Newton fails.
+    ``LINE_SEARCH_HALVINGS`` times) until the residual decreases. An increment whose
+    Newton fails, or whose local integration reports a failed status, is cut back into halves
+    (``CUTBACKS`` levels); past that :class:`ConvergenceError` is raised.
     ``stop(stress, state)`` ends the run early when it returns True. ``tol`` defaults to the
     material's ``stress_tolerance`` attribute if it has one (``cap-thesis``: its regula falsi
     stops at 0.1 % of the cone strength, so its stresses carry noise of about 1e-3
@@ -165,39 +167,15 @@ def run_path(
             de[e_idx] = e_goal[e_idx] - strain[e_idx]
             de[s_idx] = guess[s_idx]
             scale = max(float(np.abs(s_goal).max()), float(np.abs(stress).max()), 1e-6 * e_scale)
-            new_s, new_state, tangent = material.update(stress[None], state[None], de[None])
-            for it in range(1, maxit + 1):
-                r = new_s[0, s_idx] - s_goal[s_idx]
-                err = float(np.abs(r).max()) if s_idx.any() else 0.0
-                if err <= tol * scale or (it > 5 and err <= stall * scale):
-                    break  # converged, or stalled at round-off level (e.g. near a corner)
-                jac = tangent[0][np.ix_(s_idx, s_idx)]
-                try:
-                    step = np.linalg.solve(jac, r)
-                except np.linalg.LinAlgError:
-                    step = np.linalg.lstsq(jac, r, rcond=None)[0]
-                # backtracking: a full Newton step from a kink of the update (a tangent of
-                # the wrong side, e.g. plastic on unloading) can overshoot past the apex,
-                # where the tangent degenerates; halve it until the residual decreases
-                lam = 1.0
-                for _ in range(LINE_SEARCH_HALVINGS):
-                    trial = de.copy()
-                    trial[s_idx] -= lam * step
-                    t_s, t_state, t_tan = material.update(stress[None], state[None], trial[None])
-                    if float(np.abs(t_s[0, s_idx] - s_goal[s_idx]).max()) < err:
-                        break
-                    lam *= 0.5
-                de = trial
-                new_s, new_state, tangent = t_s, t_state, t_tan
-            else:
-                raise ConvergenceError(
-                    f"material-point Newton did not converge in {maxit} iterations "
-                    f"(residual {np.abs(r).max():.3g} MPa) at increment {i} of a segment; "
-                    "a stress-controlled component may be beyond the failure load"
+            try:
+                de, new_s, new_state, it = _increment(
+                    material, stress, state, de, s_idx, s_goal, tol * scale, stall * scale, maxit
                 )
+            except ConvergenceError as exc:
+                raise ConvergenceError(f"at increment {i} of a segment: {exc}") from None
             iters.append(it)
             guess = de.copy()
-            stress, state = new_s[0], new_state[0]
+            stress, state = new_s, new_state
             strain = strain + de
             stresses.append(stress.copy())
             strains.append(strain.copy())
@@ -209,6 +187,79 @@ def run_path(
         break
     return PointResult(
         np.array(stresses), np.array(strains), np.array(states), material.state_names, iters
+    )
+
+
+def _increment(
+    material: Material, stress: np.ndarray, state: np.ndarray, de: np.ndarray,
+    s_idx: np.ndarray, s_goal: np.ndarray, tol: float, stall: float, maxit: int,
+    cutbacks: int = CUTBACKS,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:  # fmt: skip
+    """Newton on the stress-controlled components of one increment from ``de`` (the guess).
+
+    Returns ``(de, stress, state, iterations)``. A failed local integration (status < 0)
+    or a Newton that does not converge cuts the increment back: two halves (``cutbacks``
+    times at most, the iterations of both reported); then :class:`ConvergenceError`.
+    """
+    try:
+        return _newton(material, stress, state, de, s_idx, s_goal, tol, stall, maxit)
+    except ConvergenceError:
+        if cutbacks == 0:
+            raise
+    half_goal = stress + 0.5 * (s_goal - stress)
+    de1, s1, st1, it1 = _increment(material, stress, state, 0.5 * de, s_idx, half_goal,
+                                   tol, stall, maxit, cutbacks - 1)  # fmt: skip
+    rest = de - de1
+    rest[s_idx] = de1[s_idx]
+    de2, s2, st2, it2 = _increment(material, s1, st1, rest, s_idx, s_goal, tol, stall, maxit,
+                                   cutbacks - 1)  # fmt: skip
+    return de1 + de2, s2, st2, it1 + it2
+
+
+def _evaluate(material: Material, stress, state, de, tangent):
+    up = material.update(stress[None], state[None], de[None], tangent)
+    return up.stress[0], up.state[0], up.tangent[0], bool(failed(up.status)[0])
+
+
+def _newton(material: Material, stress, state, de, s_idx, s_goal, tol, stall, maxit):
+    # the first iterate of an increment that starts from the converged state (a zero
+    # increment) gets the material's prediction operator; an extrapolated guess its own
+    # consistent tangent
+    first = "consistent" if de.any() else "prediction"
+    new_s, new_state, tangent, bad = _evaluate(material, stress, state, de, first)
+    if bad:
+        raise ConvergenceError("the local integration of the material failed")
+    r = new_s[s_idx] - s_goal[s_idx]
+    for it in range(1, maxit + 1):
+        r = new_s[s_idx] - s_goal[s_idx]
+        err = float(np.abs(r).max()) if s_idx.any() else 0.0
+        if err <= tol or (it > 5 and err <= stall):
+            return de, new_s, new_state, it  # converged, or stalled at round-off level
+        jac = tangent[np.ix_(s_idx, s_idx)]
+        try:
+            step = np.linalg.solve(jac, r)
+        except np.linalg.LinAlgError:
+            step = np.linalg.lstsq(jac, r, rcond=None)[0]
+        # backtracking: a full Newton step from a kink of the update (a tangent of the
+        # wrong side, e.g. plastic on unloading) can overshoot past the apex, where the
+        # tangent degenerates; halve it until the residual decreases (a trial whose local
+        # integration failed does not count as a decrease)
+        lam = 1.0
+        for _ in range(LINE_SEARCH_HALVINGS):
+            trial = de.copy()
+            trial[s_idx] -= lam * step
+            t_s, t_state, t_tan, bad = _evaluate(material, stress, state, trial, "consistent")
+            if not bad and float(np.abs(t_s[s_idx] - s_goal[s_idx]).max()) < err:
+                break
+            lam *= 0.5
+        if bad:
+            raise ConvergenceError("the local integration of the material failed")
+        de = trial
+        new_s, new_state, tangent = t_s, t_state, t_tan
+    raise ConvergenceError(
+        f"material-point Newton did not converge in {maxit} iterations "
+        f"(residual {np.abs(r).max():.3g} MPa); "
+        "a stress-controlled component may be beyond the failure load"
     )
 
 
@@ -311,15 +362,15 @@ def oedometer_segments(sigma: float = 0.1, increments: int = 50) -> list[Segment
 
 def oedometer(material: Material, sigma: float = 0.1, increments: int = 50) -> PointResult:
     """Uniaxial strain (confined compression) load-unload (Fig 4.9)."""
-    _check(sigma, increments)
+    _check(sigma, increments, "sigma")
     return run_path(material, oedometer_segments(sigma, increments))
 
 
-def _check(value: float, increments: int) -> None:
+def _check(value: float, increments: int, name: str = "pressure") -> None:
     if not (value > 0 and math.isfinite(value)):
-        raise InputError(f"must be > 0, got {value:g}", field="--pressure")
+        raise InputError(f"must be > 0, got {value:g}", field=name)
     if increments < 1:
-        raise InputError(f"must be >= 1, got {increments}", field="--increments")
+        raise InputError(f"must be >= 1, got {increments}", field="increments")
 
 
 # ------------------------------------------------------------------ CSV paths

@@ -13,8 +13,11 @@ import numpy as np
 
 from granucol.constitutive.base import (
     REGIME_ELASTIC,
-    Material,
+    MaterialBase,
+    TangentKind,
+    Update,
     check_arrays,
+    check_tangent_kind,
     isotropic_tangent,
 )
 
@@ -66,7 +69,7 @@ class ElasticParameters:
         return self.E * self.nu / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu))
 
 
-class LinearElastic(Material):
+class LinearElastic(MaterialBase):
     """Isotropic linear elasticity; state is only the ``regime`` column (always 0)."""
 
     name = "elastic"
@@ -122,15 +125,22 @@ class LinearElastic(Material):
         return isotropic_tangent(self.K, self.G, ncomp)
 
     def update(
-        self, stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self,
+        stress: np.ndarray,
+        state: np.ndarray,
+        dstrain: np.ndarray,
+        tangent: TangentKind = "consistent",
+    ) -> Update:
+        """Hooke's law; every tangent kind but ``"none"`` is the elastic stiffness."""
+        check_tangent_kind(tangent)
         stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state)
         d = self.elastic_tangent(stress.shape[-1])
         stress_new = stress + dstrain @ d.T
         state_new = state.copy()
         state_new[:, self.state_index("regime")] = REGIME_ELASTIC
-        tangent = np.broadcast_to(d, (stress.shape[0], *d.shape)).copy()
-        return stress_new, state_new, tangent
+        n = stress.shape[0]
+        d_out = None if tangent == "none" else np.broadcast_to(d, (n, *d.shape)).copy()
+        return Update(stress_new, state_new, d_out, np.zeros(n, dtype=np.int64))
 
     def __repr__(self) -> str:
         return f"LinearElastic(E={self.E:g}, nu={self.nu:g})"

@@ -35,7 +35,11 @@ from granucol.constitutive.base import (
     REGIME_CONE,
     REGIME_CORNER,
     REGIME_ELASTIC,
+    STATUS_NOT_CONVERGED,
+    TangentKind,
+    Update,
     check_arrays,
+    check_tangent_kind,
     invariants,
     isotropic_tangent,
     unit_m,
@@ -90,6 +94,7 @@ class ThesisCap(DruckerPragerCap):
         t = t_tr.copy()
         X_new = X.copy()
         regime = np.full(n, REGIME_ELASTIC, dtype=np.int64)
+        unconverged = np.zeros(n, dtype=bool)
 
         # ---------------- cone side: radial return + dilatancy / corner coding
         cone_side = xi_tr <= L_n
@@ -136,15 +141,16 @@ class ThesisCap(DruckerPragerCap):
         capm = cap_side & ~inside
         if capm.any():
             c = np.flatnonzero(capm)
-            xi1, t1, L1, corner = self._regula_falsi(xi_tr[c], t_tr[c], X_n[c])
+            xi1, t1, L1, corner, done = self._regula_falsi(xi_tr[c], t_tr[c], X_n[c])
             xi[c], t[c] = xi1, t1
+            unconverged[c] = ~done
             X_new[c] = L1 * (1.0 + p.R * p.alpha) + p.R * p.k
             regime[c] = np.where(corner, REGIME_CORNER, REGIME_CAP)
 
         safe = t_tr > 0
         ratio = np.where(safe, t / np.where(safe, t_tr, 1.0), 0.0)
         stress_new = (-xi)[:, None] * m / 3.0 + ratio[:, None] * s_tr
-        return stress_new, X_new, regime, i1_tr
+        return stress_new, X_new, regime, i1_tr, unconverged
 
     def _F(self, xi: np.ndarray) -> np.ndarray:
         return self.cap.k + self.cap.alpha * xi
@@ -224,7 +230,7 @@ class ThesisCap(DruckerPragerCap):
         t = np.where(t_tr > 0, tc, 0.0)
         ratio_cone = t / np.maximum(self._F(xi), 1e-300)
         corner = (ratio_cone >= 0.99) & (ratio_cone <= 1.0 + 1e-12)
-        return xi, t, L, corner
+        return xi, t, L, corner, done
 
     # ------------------------------------------------------------------ tangent
     def _continuum_tangent(self, stress: np.ndarray, X: np.ndarray, regime: np.ndarray):
@@ -264,22 +270,30 @@ class ThesisCap(DruckerPragerCap):
         D[regime == REGIME_APEX] = 0.0
         return D
 
-    def update(self, stress, state, dstrain):
+    def update(self, stress, state, dstrain, tangent: TangentKind = "consistent") -> Update:
+        """Sub-stepped update; the tangent (for ``"consistent"`` and ``"prediction"`` alike)
+        is the continuum matrix of the last sub-step's regime, as in the listing. Regula
+        falsi returns that stopped unconverged are accepted, as the listing does, with the
+        note ``STATUS_NOT_CONVERGED``."""
+        check_tangent_kind(tangent)
         stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state)
         X = np.maximum(state[:, 1], self.cap.x_min)
         sub = dstrain / self.substeps
         eps_v_p = state[:, 0].copy()
         regime = np.zeros(stress.shape[0], dtype=np.int64)
+        status = np.zeros(stress.shape[0], dtype=np.int64)
         s = stress
         for _ in range(self.substeps):
-            s_new, X, regime, i1_tr = self._substep(s, X, sub)
+            s_new, X, regime, i1_tr, unconverged = self._substep(s, X, sub)
+            status |= np.where(unconverged, STATUS_NOT_CONVERGED, 0)
             eps_v_p += (i1_tr - s_new[:, :3].sum(axis=1)) / (3.0 * self.K)
             s = s_new
         state_new = state.copy()
         state_new[:, 0] = eps_v_p
         state_new[:, 1] = X
         state_new[:, 2] = regime
-        return s, state_new, self._continuum_tangent(s, X, regime)
+        d = None if tangent == "none" else self._continuum_tangent(s, X, regime)
+        return Update(s, state_new, d, status)
 
     def __repr__(self) -> str:
         return "Thesis" + super().__repr__() + f"[substeps={self.substeps}]"

@@ -99,6 +99,14 @@ class Mesh:
         return n[np.argsort(self.nodes[n, 0])]
 
 
+def _with_midpoints(lines: np.ndarray) -> np.ndarray:
+    """Grid lines with the mid-side lines of quadratic elements between them."""
+    out = np.empty(2 * lines.size - 1)
+    out[0::2] = lines
+    out[1::2] = 0.5 * (lines[:-1] + lines[1:])
+    return out
+
+
 def structured_mesh(
     radius: float,
     length: float,
@@ -122,15 +130,8 @@ def structured_mesh(
     r_lines = graded_coordinates(radius, nr, grade_r, fine_at_end=True)
     z_lines = graded_coordinates(length, nz, grade_z, fine_at_end=False)
     quadratic = element != "q4"
-    if quadratic:
-        rr = np.empty(2 * nr + 1)
-        rr[0::2] = r_lines
-        rr[1::2] = 0.5 * (r_lines[:-1] + r_lines[1:])
-        zz = np.empty(2 * nz + 1)
-        zz[0::2] = z_lines
-        zz[1::2] = 0.5 * (z_lines[:-1] + z_lines[1:])
-    else:
-        rr, zz = r_lines, z_lines
+    rr, zz = (_with_midpoints(r_lines), _with_midpoints(z_lines)) if quadratic else (r_lines,
+                                                                                    z_lines)
     mr, mz = rr.size, zz.size
     grid_r, grid_z = np.meshgrid(rr, zz, indexing="xy")  # (mz, mr)
     gid = np.arange(mr * mz).reshape(mz, mr)

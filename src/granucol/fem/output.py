@@ -9,13 +9,17 @@ these files are tension-positive (the solver's convention, named
 from __future__ import annotations
 
 import json
+import shutil
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from granucol.fem.fingerprint import describe_changes, fingerprint_hash
 from granucol.fem.results import nodal_stress, section_mean, wall_profile
-from granucol.fem.solver import Result, SolverState, StepResult, System
+from granucol.fem.state import Result, SolverState, StepResult
+from granucol.fem.system import System
 from granucol.io import atomic_path, write_text
 
 CELL_TYPES = {"q4": "quad", "q8": "quad8", "q9": "quad9"}
@@ -74,6 +78,11 @@ def write_vtk(folder: str | Path, result: Result, prefix: str = "fem") -> list[P
         + "\n  </Collection>\n</VTKFile>\n"
     )
     written.append(write_text(folder / f"{prefix}.pvd", pvd))
+    # a rerun with fewer steps must not leave the last run's later steps beside the index
+    keep = {p.name for p in written}
+    for old in folder.glob(f"{prefix}_step*.vtu"):
+        if old.name not in keep:
+            old.unlink()
     return written
 
 
@@ -127,7 +136,7 @@ def to_dataset(result: Result, attrs: dict[str, Any] | None = None):
         data[f"reaction_{key}"] = (
             ("step",),
             np.array([s.reactions[key] for s in steps]),
-            {"units": "N", "convention": "compression-positive (see fem.solver.StepResult)"},
+            {"units": "N", "convention": "compression-positive (see fem.state.StepResult)"},
         )
     coords: dict[str, Any] = {
         "step": np.array([s.step for s in steps]),
@@ -196,41 +205,80 @@ def _step_meta(step: StepResult) -> dict[str, Any]:
     }
 
 
-def write_checkpoint(folder: str | Path, system: System, step: StepResult) -> Path:
-    """Save one converged step (``step_NNNN.npz``) and the fingerprint of the problem."""
+def write_checkpoint(
+    folder: str | Path,
+    system: System,
+    step: StepResult,
+    components: Mapping[str, str] | None = None,
+) -> Path:
+    """Save one converged step (``step_NNNN.npz``) and what identifies the run.
+
+    ``components`` are the run's :meth:`System.fingerprint_components` (with
+    its load path and options; default: those of the problem alone); they are
+    stored in ``checkpoint.json`` beside their hash, so that a refused resume
+    can name what changed.
+    """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    comps = dict(components) if components is not None else system.fingerprint_components()
     path = folder / f"step_{step.step:04d}.npz"
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(fh, meta=np.array(json.dumps(_step_meta(step))), **step.state.arrays())
-    write_text(
-        folder / "checkpoint.json",
-        json.dumps({"fingerprint": system.fingerprint(), "last_step": step.step}) + "\n",
-    )
+    info = {"fingerprint": fingerprint_hash(comps), "last_step": step.step, "components": comps}
+    write_text(folder / "checkpoint.json", json.dumps(info, indent=1) + "\n")
     return path
 
 
-def read_checkpoint(folder: str | Path, system: System) -> list[StepResult]:
-    """Every saved step, in order; refuses a checkpoint of a different problem."""
+def clear_checkpoint(folder: str | Path) -> None:
+    """Remove a checkpoint folder (a finished run's, or before a fresh run)."""
+    folder = Path(folder)
+    if folder.is_dir():
+        shutil.rmtree(folder)
+
+
+def read_checkpoint(
+    folder: str | Path, system: System, components: Mapping[str, str] | None = None
+) -> list[StepResult]:
+    """Every saved step, in order; refuses (exit 2) a checkpoint of a different run.
+
+    ``components`` as for :func:`write_checkpoint`; the message names the
+    inputs that differ.
+    """
     from granucol.errors import InputError
 
     folder = Path(folder)
     info_path = folder / "checkpoint.json"
     if not info_path.exists():
-        raise InputError(f"no checkpoint in {folder}", field="--resume")
-    info = json.loads(info_path.read_text())
-    if info.get("fingerprint") != system.fingerprint():
+        raise InputError(f"no checkpoint in {folder}", field="folder")
+    try:
+        info = json.loads(info_path.read_text())
+        last_step = int(info["last_step"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"unreadable checkpoint {info_path} ({exc})", field="folder") from None
+    comps = dict(components) if components is not None else system.fingerprint_components()
+    if info.get("fingerprint") != fingerprint_hash(comps):
+        stored = info.get("components")
+        if not isinstance(stored, dict):
+            raise InputError(
+                f"the checkpoint in {folder} was written by an older granucol and cannot be "
+                "checked; run without --resume",
+                field="folder",
+            )
         raise InputError(
-            "checkpoint belongs to a different problem (mesh, material or loads changed)",
-            field="--resume",
+            f"the checkpoint in {folder} belongs to a different problem or run: changed "
+            f"{describe_changes(stored, comps)}",
+            field="folder",
         )
     steps = []
     for p in sorted(folder.glob("step_*.npz")):
-        with np.load(p, allow_pickle=False) as d:
-            meta = json.loads(str(d["meta"]))
-            state = SolverState.from_arrays({k: d[k] for k in d.files if k != "meta"})
-        if state.step > info["last_step"]:
+        try:
+            with np.load(p, allow_pickle=False) as d:
+                meta = json.loads(str(d["meta"]))
+                state = SolverState.from_arrays({k: d[k] for k in d.files if k != "meta"})
+        except (OSError, ValueError, KeyError) as exc:
+            raise InputError(f"unreadable checkpoint file {p} ({exc})", field="folder") from None
+        if state.step > last_step:
             continue
         steps.append(
             StepResult(

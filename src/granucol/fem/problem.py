@@ -9,29 +9,22 @@ Loads are scaled by the load parameter t of the load path: a ramped load is
 ``t * value``, an unramped (constant) load is ``value`` at every t, so a
 constant bottom support stress and a platen driven by displacement can act
 together (the mobilization test of thesis 6.3.2b).
+
+The material is any :class:`granucol.constitutive.base.Material` (the one material
+protocol of granucol): the solver asks it for the tangent it needs and cuts the increment
+back where its status reports a failed local integration.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal, Protocol
+from typing import Literal
 
 import numpy as np
 
+from granucol.constitutive.base import Material
 from granucol.fem.mesh import Mesh
-
-
-class Material(Protocol):
-    """The material update interface the solver relies on (nothing else)."""
-
-    state_names: tuple[str, ...] | list[str]
-
-    def update(
-        self, stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
-
-    def initial_state(self, n: int) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from granucol.fem.elements import gauss_1d
-from granucol.fem.solver import STATUS_NAMES, Result, StepResult, System
+from granucol.fem.state import OPEN, SLIP, STATUS_NAMES, Result, StepResult
+from granucol.fem.system import System
 from granucol.signs import compression_from_tension
 
 
@@ -110,8 +111,8 @@ def sliding(system: System, step: StepResult) -> bool:
     corner slips). Open nodes are ignored; at least one node must be closed.
     """
     st = step.state.status
-    closed = st != 0
-    return bool(np.any(closed) and np.all(st[closed] == 2))
+    closed = st != OPEN
+    return bool(np.any(closed) and np.all(st[closed] == SLIP))
 
 
 def loading_end_sigma_z_mean(system: System, step: StepResult) -> float:
@@ -120,7 +121,7 @@ def loading_end_sigma_z_mean(system: System, step: StepResult) -> float:
 
 
 def summary(result: Result, step: int = -1) -> dict[str, Any]:
-    """The JSON summary of issue 5 at one step (default the last converged one)."""
+    """The JSON summary of a run at one step (default the last converged one)."""
     sys_ = result.system
     st = result.steps[step]
     wall = wall_profile(sys_, st) if sys_.wall is not None else None
@@ -138,6 +139,9 @@ def summary(result: Result, step: int = -1) -> dict[str, Any]:
         "reaction_bottom": st.reactions["bottom"],
         "wall_normal_force": st.reactions["wall_normal"],
         "wall_friction_force": st.reactions["wall_friction"],
+        # the part of wall_friction_force at the face-corner wall nodes (in reaction_top/bottom)
+        "top_corner_friction_force": st.reactions.get("top_corner_friction", 0.0),
+        "bottom_corner_friction_force": st.reactions.get("bottom_corner_friction", 0.0),
         "weight": st.reactions["weight"],
         "force_balance_error": st.force_balance_error,
         "newton": [

@@ -27,13 +27,14 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from granucol.choices import DP_MATCHINGS
 from granucol.constitutive import drucker_prager_constants
 from granucol.errors import InputError
 from granucol.identification.stats import Estimate, covariance_from_jacobian
 from granucol.identification.tables import Column, Table, read_table
 
 COLUMNS = (Column("cell_pressure", "MPa"), Column("peak_axial_stress", "MPa"))
-MATCHINGS = ("outer", "inner", "plane-strain")
+MATCHINGS = DP_MATCHINGS
 
 
 def drucker_prager_from_mohr_coulomb(
@@ -47,12 +48,12 @@ def drucker_prager_from_mohr_coulomb(
     cannot disagree. Convention: f = alpha I1 + sqrt(J2) - k, I1 tension-positive.
     """
     if not 0.0 <= phi_deg < 90.0:
-        raise InputError(f"must lie in [0, 90) deg, got {phi_deg:g}", field="--phi")
+        raise InputError(f"must lie in [0, 90) deg, got {phi_deg:g}", field="phi_deg")
     if cohesion < 0:
-        raise InputError(f"must be >= 0, got {cohesion:g} MPa", field="--cohesion")
+        raise InputError(f"must be >= 0, got {cohesion:g} MPa", field="cohesion")
     if matching not in MATCHINGS:
         raise InputError(
-            f"must be one of {', '.join(MATCHINGS)}, got {matching!r}", field="--matching"
+            f"must be one of {', '.join(MATCHINGS)}, got {matching!r}", field="matching"
         )
     return drucker_prager_constants(math.radians(phi_deg), cohesion, matching)
 
@@ -120,7 +121,9 @@ def fit_mohr_coulomb(table: Table, matching: str = "outer") -> MohrCoulombFit:
         phi, c = x
         return c * np.cos(phi) + p * np.sin(phi) - q
 
-    b, a = np.polyfit(p, q, 1)  # q = a + b p: b = sin phi, a = c cos phi
+    # start values from q = a + b p (b = sin phi, a = c cos phi); lstsq, not polyfit: a
+    # degenerate file (every p equal) gives a minimum-norm start, not a RankWarning on stderr
+    (b, a), *_ = np.linalg.lstsq(np.stack([p, np.ones_like(p)], axis=1), q, rcond=None)
     phi0 = math.asin(min(max(b, 0.01), 0.99))
     x0 = np.array([phi0, max(a / math.cos(phi0), 0.0)])
     sol = least_squares(residuals, x0, bounds=([0.0, 0.0], [math.radians(89.0), np.inf]))

@@ -130,12 +130,12 @@ def fit_flowmeter(
         volume = table.meta_quantity("specimen_volume", "volume")
     if volume is None:
         raise InputError(
-            "the specimen volume is needed: give --volume (e.g. 196 cm^3) or a metadata line "
+            "the specimen volume is needed: give it (e.g. 196 cm^3) or a metadata line "
             "'# specimen_volume: 196 cm^3' in the file",
-            field="--volume",
+            field="volume",
         )
     if not volume > 0:
-        raise InputError(f"must be > 0, got {volume:g} mm^3", field="--volume")
+        raise InputError(f"must be > 0, got {volume:g} mm^3", field="volume")
     t = table["time_s"]
     q = table["flow_rate_mL_per_min"] * ML_PER_MIN_TO_MM3_PER_S
     p = table["cell_pressure_MPa"]

@@ -121,17 +121,19 @@ def fit_folder(
     ("flowmeter" or "oedometer") picks the W, D written to the case file.
     """
     if cap_from not in ("flowmeter", "oedometer"):
-        raise InputError(f"must be flowmeter or oedometer, got {cap_from!r}", field="--cap-from")
+        raise InputError(f"must be flowmeter or oedometer, got {cap_from!r}", field="cap_from")
     if cap_from == "oedometer" and calibrate is None:
-        raise InputError("--cap-from oedometer needs --calibrate-cap", field="--cap-from")
+        raise InputError("oedometer needs a base case to calibrate the cap (calibrate)",
+                         field="cap_from")
     folder = Path(folder)
     if not folder.is_dir():
-        raise InputError(f"not a folder: {folder}", field="DIR")
+        raise InputError(f"not a folder: {folder}", field="folder")
     present = {name: folder / fname for name, fname in FILES.items()
                if (folder / fname).is_file()}
     if not present:
         raise InputError(
-            f"no lab files in {folder} (expected any of {', '.join(FILES.values())})", field="DIR"
+            f"no lab files in {folder} (expected any of {', '.join(FILES.values())})",
+            field="folder",
         )
     lab = LabFit(folder)
     loaders = {
@@ -158,8 +160,7 @@ def _calibrate_cap(lab: LabFit, base_case: Case) -> None:
     from granucol.identification.tables import read_table
 
     if "oedometer" not in lab.fits:
-        raise InputError(f"--calibrate-cap needs {FILES['oedometer']} in {lab.folder}",
-                         field="--calibrate-cap")
+        raise InputError(f"needs {FILES['oedometer']} in {lab.folder}", field="calibrate")
     m = base_case.material
     keys = lab.case_values()
     E = keys["material.E"][0] if "material.E" in keys else m.E
@@ -220,9 +221,9 @@ def write_case(path: str | Path, lab: LabFit, base: str = "alumina-pmma") -> Cas
     """Write the case file atomically, after checking that ``load_case`` accepts it."""
     path = Path(path)
     if path.suffix != ".toml":
-        raise InputError(f"must end in .toml, got {path.name!r}", field="--write-case")
+        raise InputError(f"must end in .toml, got {path.name!r}", field="path")
     if path.exists() and path.is_dir():
-        raise InputError(f"{path} is a folder", field="--write-case")
+        raise InputError(f"{path} is a folder", field="path")
     text = case_toml(lab, path.stem, base)
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")

@@ -48,6 +48,7 @@ class Table:
     columns: dict[str, np.ndarray]
     metadata: dict[str, str] = field(default_factory=dict)
     lines: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    text: dict[str, tuple[str, ...]] = field(default_factory=dict)  # the text columns present
 
     def __getitem__(self, header: str) -> np.ndarray:
         return self.columns[header]
@@ -78,8 +79,12 @@ class Table:
         return f"row {index + 1} (line {int(self.lines[index])})"
 
 
-def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1) -> Table:
+def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1,
+               text_columns: Sequence[str] = ()) -> Table:
     """Read ``path`` and return the numeric ``columns`` of the format.
+
+    ``text_columns`` names optional text columns (labels such as a series or a date):
+    those in the header come back stripped in :attr:`Table.text`, a missing cell as ``""``.
 
     Raises InputError for a missing file, a missing column, a wrong unit in a
     header, a non-numeric or non-finite cell, a short row or too few rows.
@@ -92,7 +97,32 @@ def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1) -
         raise InputError("file not found", field=name) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read: {exc}", field=name) from None
+    metadata, header, header_line, rows = _split(text)
+    if header is None:
+        raise InputError("no header row (expected " + ",".join(c.header for c in columns) + ")",
+                         field=name)
+    index = _column_index(columns, header, header_line, name)
+    data, lines = _numbers(rows, index, header, header_line, name)
+    if len(rows) < min_rows:
+        raise InputError(
+            f"too few data rows: {len(rows)} (this fit needs at least {min_rows})", field=name
+        )
+    return Table(path=path, columns=data, metadata=metadata, lines=lines,
+                 text=_labels(rows, header, text_columns))
 
+
+def _labels(rows, header: list[str], names: Sequence[str]) -> dict[str, tuple[str, ...]]:
+    """The cells of the text columns ``names`` that the header has, stripped."""
+    out = {}
+    for name in names:
+        if name in header:
+            j = header.index(name)
+            out[name] = tuple(row[j].strip() if j < len(row) else "" for _, row in rows)
+    return out
+
+
+def _split(text: str):
+    """Metadata comments (``# key: value``), the header row, its line and the data rows."""
     metadata: dict[str, str] = {}
     header: list[str] | None = None
     header_line = 0
@@ -111,10 +141,13 @@ def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1) -
             header_line = lineno
         else:
             rows.append((lineno, row))
-    if header is None:
-        raise InputError("no header row (expected " + ",".join(c.header for c in columns) + ")",
-                         field=name)
+    return metadata, header, header_line, rows
 
+
+def _column_index(
+    columns: Sequence[Column], header: list[str], header_line: int, name: str
+) -> dict[str, int]:
+    """Position of each column of the format in ``header``; refuses wrong units."""
     index: dict[str, int] = {}
     for col in columns:
         if col.header in header:
@@ -134,7 +167,11 @@ def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1) -
                 f"{','.join(header)})",
                 field=name,
             )
+    return index
 
+
+def _numbers(rows, index: dict[str, int], header: list[str], header_line: int, name: str):
+    """The cells of the indexed columns as finite floats, and the line of each row."""
     data = {h: np.empty(len(rows)) for h in index}
     lines = np.empty(len(rows), dtype=int)
     for i, (lineno, row) in enumerate(rows):
@@ -158,11 +195,7 @@ def read_table(path: str | Path, columns: Sequence[Column], min_rows: int = 1) -
             if not math.isfinite(value):
                 raise InputError(f"{where}: value must be finite, got {cell!r}", field=name)
             data[h][i] = value
-    if len(rows) < min_rows:
-        raise InputError(
-            f"too few data rows: {len(rows)} (this fit needs at least {min_rows})", field=name
-        )
-    return Table(path=path, columns=data, metadata=metadata, lines=lines)
+    return data, lines
 
 
 def _rows(text: str):

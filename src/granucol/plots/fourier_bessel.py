@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from granucol import figure_data
 from granucol import fourier_bessel as fb
 
 FIELD_FIGURES = {
@@ -36,75 +37,51 @@ def _figure(figsize=(6.4, 4.4), projection: str | None = None):
     return fig, ax
 
 
-def _janssen(problem: fb.FourierBesselProblem, z: np.ndarray) -> np.ndarray:
-    return fb.janssen_shear(z, problem.surcharge, problem.mu, problem.K, problem.radius)
-
-
-def eigenfunctions(problem: fb.FourierBesselProblem, count: int = 3):
+def eigenfunctions(data: figure_data.Eigenfunctions):
     """Fig 3.8: the first series terms of the wall shear and the Janssen shear."""
     fig, ax = _figure()
-    z = np.linspace(0.0, problem.sampling_length, 801)
-    terms = fb.eigenfunctions(problem, z, count)
-    for n in range(count):
-        ax.plot(z, terms[n], label=rf"term {n + 1}, $\alpha$ = {2 * n + 1}/2 $\pi$/L")
-    ax.plot(z, _janssen(problem, z), "k--", label="Janssen shear (eq 3.91)")
+    for n, term in enumerate(data.terms):
+        ax.plot(data.z, term, label=rf"term {n + 1}, $\alpha$ = {2 * n + 1}/2 $\pi$/L")
+    ax.plot(data.z, data.janssen, "k--", label="Janssen shear (eq 3.91)")
     ax.set_xlabel("depth z [mm]")
     ax.set_ylabel("wall shear [MPa]")
-    ax.set_title(f"Eigenfunction expansion (L = {problem.sampling_length:g} mm)")
+    ax.set_title(f"Eigenfunction expansion (L = {data.sampling_length:g} mm)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
 
 
-def periodicity(problem: fb.FourierBesselProblem):
+def _wall_shear(data: figure_data.WallShear, title: str, column: bool = False,
+                column_end: bool = False):
+    fig, ax = _figure()
+    ax.plot(data.z, data.series, label="Fourier series at r = R")
+    ax.plot(data.z_janssen, data.janssen, "k--", label="Janssen shear")
+    if column:
+        ax.axvspan(0, data.length, color="0.9", label="column")
+    if column_end:
+        ax.axvline(data.length, color="0.5", lw=0.8)
+    ax.set_xlabel("depth z [mm]")
+    ax.set_ylabel("wall shear [MPa]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def periodicity(data: figure_data.WallShear):
     """Fig 3.9: the cosine series is periodic (2L-antiperiodic), the Janssen shear is not."""
-    fig, ax = _figure()
-    L = problem.sampling_length
-    z = np.linspace(-L, 5 * L, 2401)
-    sol = fb.solve(problem)
-    ax.plot(z, sol.wall(z)["tau_rz"], label="Fourier series at r = R")
-    zp = z[z >= 0]
-    ax.plot(zp, _janssen(problem, zp), "k--", label="Janssen shear")
-    ax.axvspan(0, problem.length, color="0.9", label="column")
-    ax.set_xlabel("depth z [mm]")
-    ax.set_ylabel("wall shear [MPa]")
-    ax.set_title(f"Trigonometric vs exponential, N = {problem.terms}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return fig
+    return _wall_shear(data, f"Trigonometric vs exponential, N = {data.terms}", column=True)
 
 
-def sampling_error(problem: fb.FourierBesselProblem, terms: int = 20, start: float = 120.0):
-    """Fig 3.10: the series near the end of the sampling interval (default N = 20, z >= 12 cm)."""
-    fig, ax = _figure()
-    P = problem.with_(terms=terms)
-    z = np.linspace(min(start, 0.6 * P.sampling_length), P.sampling_length, 801)
-    ax.plot(z, fb.solve(P).wall(z)["tau_rz"], label="Fourier series at r = R")
-    ax.plot(z, _janssen(P, z), "k--", label="Janssen shear")
-    ax.axvline(P.length, color="0.5", lw=0.8)
-    ax.set_xlabel("depth z [mm]")
-    ax.set_ylabel("wall shear [MPa]")
-    ax.set_title(f"Sampling error, N = {terms}, L = {P.sampling_length:g} mm")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return fig
+def sampling_error(data: figure_data.WallShear):
+    """Fig 3.10: the series near the end of the sampling interval."""
+    return _wall_shear(data, f"Sampling error, N = {data.terms}, "
+                             f"L = {data.sampling_length:g} mm", column_end=True)
 
 
-def truncation_error(
-    problem: fb.FourierBesselProblem, terms: int = 20, window: tuple[float, float] = (80.0, 100.0)
-):
-    """Fig 3.11: the series oscillates around the Janssen shear (default N = 20, 8-10 cm)."""
-    fig, ax = _figure()
-    P = problem.with_(terms=terms)
-    z = np.linspace(*window, 801)
-    ax.plot(z, fb.solve(P).wall(z)["tau_rz"], label="Fourier series at r = R")
-    ax.plot(z, _janssen(P, z), "k--", label="Janssen shear")
-    ax.set_xlabel("depth z [mm]")
-    ax.set_ylabel("wall shear [MPa]")
-    ax.set_title(f"Truncation error, N = {terms}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return fig
+def truncation_error(data: figure_data.WallShear):
+    """Fig 3.11: the series oscillates around the Janssen shear."""
+    return _wall_shear(data, f"Truncation error, N = {data.terms}")
 
 
 def mu_close(z: np.ndarray, mu_close_values: np.ndarray, mu: float, label: str = "FB"):

@@ -1,16 +1,51 @@
 """Figures of the lab identification: Figs 4.2-4.4, 4.9, 4.10, 4.12, 4.13.
 
 Each function takes a fit result of :mod:`granucol.identification` and
-returns a matplotlib Figure (Agg backend); the CLI saves it.
+returns a matplotlib Figure (Agg backend); the CLI saves it. Figures drawn
+inside :func:`data_source` of a SYNTHETIC file (the shipped examples) label
+the data points and the title "synthetic".
 """
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
+from contextvars import ContextVar
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from granucol.plots import figure
+
+_SYNTHETIC: ContextVar[bool] = ContextVar("granucol_synthetic_data", default=False)
+
+
+@contextlib.contextmanager
+def data_source(path: str | Path | None) -> Iterator[bool]:
+    """Figures drawn inside are labelled by the provenance of ``path`` (synthetic or not)."""
+    from granucol.provenance import is_synthetic
+
+    token = _SYNTHETIC.set(is_synthetic(path))
+    try:
+        yield _SYNTHETIC.get()
+    finally:
+        _SYNTHETIC.reset(token)
+
+
+def drawn_from(path: str | Path | None, make, *args: Any, **kwargs: Any):
+    """``make(*args, **kwargs)`` labelled by the provenance of the data file ``path``."""
+    with data_source(path):
+        return make(*args, **kwargs)
+
+
+def _data(label: str) -> str:
+    """The legend label of data points: "synthetic ..." for synthetic example data."""
+    return f"synthetic {label}" if _SYNTHETIC.get() else label
+
+
+def _title(title: str) -> str:
+    return f"{title}, SYNTHETIC data" if _SYNTHETIC.get() else title
 
 
 def _figure(figsize=(6.0, 4.2)):
@@ -25,13 +60,14 @@ def _band(ax, x, y, se, label: str, color: str | None = None) -> None:
 def friction_radial(fit: Any):
     """Fig 4.2: sensor radial stress against axial stress with the polynomial regression."""
     fig, ax = _figure()
-    ax.plot(fit.axial_stress, fit.radial_stress, "o", ms=3, alpha=0.6, label="sensor readings")
+    ax.plot(fit.axial_stress, fit.radial_stress, "o", ms=3, alpha=0.6,
+            label=_data("sensor readings"))
     x = np.linspace(*fit.x_range, 101)
     _band(ax, x, fit.radial_fit(x), np.sqrt(fit.radial_fit.variance(x)),
           "polynomial regression (95 % band)")
     ax.set_xlabel("axial stress from the loading machine [MPa]")
     ax.set_ylabel("radial stress at the wall [MPa]")
-    ax.set_title("Radial stress for different axial loadings (Fig 4.2)")
+    ax.set_title(_title("Radial stress for different axial loadings (Fig 4.2)"))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig
@@ -40,13 +76,14 @@ def friction_radial(fit: Any):
 def friction_shear(fit: Any):
     """Fig 4.3: critical wall shear against axial stress with the polynomial regression."""
     fig, ax = _figure()
-    ax.plot(fit.test_axial_stress, fit.wall_shear, "o", ms=4, label="critical tube weight / area")
+    ax.plot(fit.test_axial_stress, fit.wall_shear, "o", ms=4,
+            label=_data("critical tube weight / area"))
     x = np.linspace(*fit.x_range, 101)
     _band(ax, x, fit.shear_fit(x), np.sqrt(fit.shear_fit.variance(x)),
           "polynomial regression (95 % band)")
     ax.set_xlabel("axial stress from the loading machine [MPa]")
     ax.set_ylabel("frictional shear stress [MPa]")
-    ax.set_title("Frictional shear stress vs axial stress (Fig 4.3)")
+    ax.set_title(_title("Frictional shear stress vs axial stress (Fig 4.3)"))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig
@@ -62,7 +99,7 @@ def friction_mu(fit: Any):
                label=f"average mu = {fit.mu.value:.3f} +- {fit.mu.stderr:.3f}")
     ax.set_xlabel("axial stress from the loading machine [MPa]")
     ax.set_ylabel("friction coefficient mu [-]")
-    ax.set_title("Friction coefficient vs axial stress (Fig 4.4)")
+    ax.set_title(_title("Friction coefficient vs axial stress (Fig 4.4)"))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig
@@ -72,12 +109,12 @@ def unloading(fit: Any, ylabel: str, title: str):
     """Figs 4.9 / 4.10: load-unload curves with the fitted unloading lines."""
     fig, ax = _figure()
     if fit.sample is None:
-        ax.plot(fit.strain, fit.stress, ".-", ms=3, lw=0.8, label="test data")
+        ax.plot(fit.strain, fit.stress, ".-", ms=3, lw=0.8, label=_data("test data"))
     else:
         for i, sid in enumerate(dict.fromkeys(fit.sample.tolist())):
             rows = fit.sample == sid
             ax.plot(fit.strain[rows], fit.stress[rows], ".-", ms=2, lw=0.6, color="0.5",
-                    label="test data" if i == 0 else None)
+                    label=_data("test data") if i == 0 else None)
     for i, b in enumerate(fit.branches):
         e = fit.strain[b.start:b.stop]
         ee = np.linspace(e.min(), e.max(), 2)
@@ -86,7 +123,7 @@ def unloading(fit: Any, ylabel: str, title: str):
     m = fit.modulus
     ax.set_xlabel("axial strain [-]")
     ax.set_ylabel(ylabel)
-    ax.set_title(f"{title}: {fit.name} = {m.value:.3g} +- {m.stderr:.2g} MPa")
+    ax.set_title(_title(f"{title}: {fit.name} = {m.value:.3g} +- {m.stderr:.2g} MPa"))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig
@@ -110,7 +147,7 @@ def mohr_circles(fit: Any):
     for i, (a, b) in enumerate(zip(s3, s1, strict=True)):
         c, r = 0.5 * (a + b), 0.5 * (b - a)
         ax.plot(c + r * np.cos(theta), r * np.sin(theta), "b-", lw=0.8,
-                label="failure circles" if i == 0 else None)
+                label=_data("failure circles") if i == 0 else None)
     sig = np.linspace(0.0, float(s1.max()) * 1.05, 2)
     phi, coh = fit.phi_deg.value, fit.cohesion.value
     ax.plot(sig, coh + sig * np.tan(np.radians(phi)), "r-",
@@ -119,7 +156,7 @@ def mohr_circles(fit: Any):
     ax.set_ylabel("shear stress [MPa]")
     ax.set_aspect("equal")
     ax.set_ylim(bottom=0)
-    ax.set_title("Mohr-Coulomb failure envelope (Fig 4.12)")
+    ax.set_title(_title("Mohr-Coulomb failure envelope (Fig 4.12)"))
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left")
     return fig
@@ -133,7 +170,7 @@ def hardening(fit: Any, extra: dict[str, tuple[float, float]] | None = None):
     from granucol.identification.hardening import hardening_law
 
     fig, ax = _figure()
-    ax.plot(fit.eps_vp, fit.cell_pressure, ".", ms=3, label="integrated air flow (eq 4.13)")
+    ax.plot(fit.eps_vp, fit.cell_pressure, ".", ms=3, label=_data("integrated air flow (eq 4.13)"))
     p = np.linspace(0.0, float(fit.cell_pressure.max()), 201)
     p0 = fit.cell_pressure[0]
     W, D = fit.W.value, fit.D.value
@@ -143,7 +180,7 @@ def hardening(fit: Any, extra: dict[str, tuple[float, float]] | None = None):
         ax.plot(hardening_law(p, w, d), p, "--", label=f"{label}: W = {w:.3f}, D = {d:.2f}")
     ax.set_xlabel("plastic volumetric strain [-]")
     ax.set_ylabel("hydrostatic stress [MPa]")
-    ax.set_title("Hardening parameter (Fig 4.13)")
+    ax.set_title(_title("Hardening parameter (Fig 4.13)"))
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig
@@ -159,9 +196,9 @@ def cap_calibration(calib: Any, flow: tuple[float, float] | None = None, fit: An
 
     fig, ax = _figure()
     if fit is not None:
-        ax.plot(fit.strain, fit.stress, ".", ms=2, color="0.5", label="test data")
+        ax.plot(fit.strain, fit.stress, ".", ms=2, color="0.5", label=_data("test data"))
     else:
-        ax.plot(calib.strain, calib.stress, ".", ms=2, color="0.5", label="loading data")
+        ax.plot(calib.strain, calib.stress, ".", ms=2, color="0.5", label=_data("loading data"))
     s, e = calib.curve()
     ax.plot(e, s, "r-", label=f"cap, oedometer fit: W = {calib.W.value:.3g}, "
             f"D = {calib.D.value:.3g} /MPa")
@@ -174,8 +211,8 @@ def cap_calibration(calib: Any, flow: tuple[float, float] | None = None, fit: An
             pass
     ax.set_xlabel("axial strain [-]")
     ax.set_ylabel("axial stress [MPa]")
-    ax.set_title("Uniaxial strain: cap model vs test (driver, R = "
-                 f"{calib.R.value:.3g})")
+    ax.set_title(_title("Uniaxial strain: cap model vs test (driver, R = "
+                 f"{calib.R.value:.3g})"))
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig

@@ -27,13 +27,20 @@ def stress_profile(dataset):
     return fig
 
 
-def mobilization_lines(x, sigma_load, xlabel: str, title: str, measured=None):
-    """Figs 6.20 / 6.21: mobilization stress against support stress or column length."""
+def mobilization_lines(x, sigma_load, xlabel: str, title: str, measured=None,
+                       points_label: str | None = None):
+    """Figs 6.20 / 6.21: mobilization stress against support stress or column length.
+
+    ``measured``: optional (x, y) points drawn with the line, labelled ``points_label``,
+    which is required with them: say what they are ("FEM (cap)", "synthetic", "measured").
+    """
+    if measured is not None and not points_label:
+        raise TypeError("mobilization_lines: points need a points_label saying what they are")
     fig, ax = _figure()
     ax.plot(np.asarray(x), np.asarray(sigma_load), "-o", label="Janssen (eq 6.7)")
     if measured is not None:
         mx, my = measured
-        ax.plot(mx, my, "s", label="measured")
+        ax.plot(mx, my, "s", label=points_label)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$\sigma_z^{load}$ [MPa]")
     ax.set_title(title)

@@ -15,15 +15,17 @@ def measurements_vs_length(data, fit, case_curve, fit_curve, lengths, support):
     """Measured amplification sigma_load / support by series, case prediction and fit.
 
     Dividing by each test's support stress collapses tests with different
-    supports (or top weights) onto the Janssen line exp(2 mu K L / R).
+    supports (or top weights) onto the Janssen line exp(2 mu K L / R). Points
+    of a SYNTHETIC file are labelled "synthetic", never "measured".
     """
     fig, ax = _figure()
     series = np.array(data.series)
     own = data.support if data.support is not None else np.full_like(data.length, support)
+    word = getattr(data, "label", "measured")
     for name in dict.fromkeys(series):
         pick = series == name
         ax.plot(data.length[pick], data.sigma_load[pick] / own[pick], "o", alpha=0.7,
-                label=f"measured {name}".strip())
+                label=f"{word} {name}".strip())
     ax.plot(lengths, np.asarray(case_curve) / support, "k--", label="Janssen, case mu and K")
     ax.plot(lengths, np.asarray(fit_curve) / support, "r-",
             label=f"fit: mu K = {fit.mu_K.value:.3f}")
@@ -52,79 +54,90 @@ def curves(x, lines: dict, xlabel: str, ylabel: str, title: str = "", markers=No
     return fig
 
 
-def fem_figures(case, result) -> dict:
-    """Figs 6.18 (loading surface), 6.19 (wall shear), 4.16 (load-displacement) of a FEM run."""
-    from granucol import janssen
+def fem_figures(result, reference) -> dict:
+    """Figs 6.18 (loading surface), 6.19 (wall shear), 4.16 (load-displacement) of a FEM run.
 
-    column = janssen.column_from_case(case)
-    direction = case.loading.direction
-    sigma_j = column.mobilization_stress(case.loading.support, case.column.length, direction)
-    figures = {}
+    ``reference``: the Janssen mobilization of the same case
+    (:func:`granucol.figure_data.janssen_reference`), drawn beside the FEM results.
+    """
+    return {"fig6_18_loading_surface.png": _loading_surface(result, reference),
+            "fig6_19_wall_shear.png": _wall_shear(result, reference),
+            "fig4_16_load_displacement.png": _load_displacement(result, reference)}
 
+
+def _loading_surface(result, reference):
     fig, ax = _figure()
     surface = result.loading_surface
     order = np.argsort(surface["r"])
     ax.plot(np.asarray(surface["r"])[order], np.asarray(surface["sigma_z"])[order], "-",
             label=f"FEM ({result.material}), mean {result.sigma_load:.4g} MPa")
-    ax.axhline(sigma_j, color="k", ls="--", label=f"Janssen {sigma_j:.4g} MPa")
+    ax.axhline(reference.sigma_load, color="k", ls="--",
+               label=f"Janssen {reference.sigma_load:.4g} MPa")
     ax.set_xlabel("r [mm]")
     ax.set_ylabel(r"$\sigma_z$ at the loaded end [MPa]")
     ax.set_title("Fig 6.18: axial stress over the loading surface at mobilization")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    figures["fig6_18_loading_surface.png"] = fig
+    return fig
 
+
+def _wall_shear(result, reference):
     fig, ax = _figure()
-    wall = result.wall
-    z = np.asarray(wall["z"])
-    ax.plot(np.asarray(wall["tau"]), z, label="FEM wall shear")
-    zz = np.linspace(0.0, case.column.length, 200)
-    profile = column.mobilization_profile(zz, case.loading.support, case.column.length,
-                                          direction)
-    ax.plot(column.mu * column.K * profile, zz, "k--", label="Janssen")
+    ax.plot(np.asarray(result.wall["tau"]), np.asarray(result.wall["z"]), label="FEM wall shear")
+    ax.plot(reference.wall_shear, reference.z, "k--", label="Janssen")
     ax.invert_yaxis()
     ax.set_xlabel(r"wall shear $\tau_w$ [MPa]")
     ax.set_ylabel("depth z [mm]")
     ax.set_title("Fig 6.19: wall shear along the depth at mobilization")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    figures["fig6_19_wall_shear.png"] = fig
+    return fig
 
+
+def _load_displacement(result, reference):
     fig, ax = _figure()
     curve = result.curve()
     force = np.asarray(curve["loading_force"])
-    push = 1.0 if direction == "down" else -1.0  # displacement counted in the push direction
+    push = 1.0 if reference.direction == "down" else -1.0  # displacement in the push direction
     ax.plot(push * np.asarray(curve["top_displacement"]), force, "-o", ms=3,
             label="top displacement")
     ax.plot(push * np.asarray(curve["bottom_displacement"]), force, "-s", ms=3,
             label="bottom displacement")
     ax.axhline(result.force, color="r", ls=":", label=f"F_mob = {result.force:.4g} N")
-    ax.axhline(sigma_j * column.area, color="k", ls="--", label="Janssen F_mob")
-    ax.set_xlabel(f"displacement in the push direction ({direction}) [mm]")
+    ax.axhline(reference.force, color="k", ls="--", label="Janssen F_mob")
+    ax.set_xlabel(f"displacement in the push direction ({reference.direction}) [mm]")
     ax.set_ylabel("loading force [N]")
     ax.set_title("Fig 4.16: load-displacement at the top and the bottom")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    figures["fig4_16_load_displacement.png"] = fig
-    return figures
+    return fig
 
 
-def study_lines(ds, key: str, grid: dict, measured=None):
+def _value_text(value) -> str:
+    return f"{value:g}" if isinstance(value, int | float | np.number) else str(value)
+
+
+def study_lines(ds, key: str, grid: dict, measured=None, measured_label: str | None = None):
     """sigma_load against one varied key (Figs 6.20 / 6.21), one line per other combination.
 
-    ``measured``: optional (x, y) of measured mobilization stresses against the same key.
+    ``measured``: optional (x, y) of measured mobilization stresses against the same key,
+    labelled ``measured_label`` ("synthetic" for synthetic example data; default "measured").
+    Failed samples are gaps (NaN) in the lines.
     """
     fig, ax = _figure()
     if measured is not None:
-        ax.plot(measured[0], measured[1], "s", color="0.5", alpha=0.6, label="measured")
+        ax.plot(measured[0], measured[1], "s", color="0.5", alpha=0.6,
+                label=measured_label or "measured")
     others = [k for k in grid if k != key]
     x = ds[key].values
-    labels = [", ".join(f"{k} = {ds[k].values[i]:g}" for k in others) for i in range(x.size)]
+    labels = [", ".join(f"{k} = {_value_text(ds[k].values[i])}" for k in others)
+              for i in range(x.size)]
     for label in dict.fromkeys(labels):
         pick = np.array([lab == label for lab in labels])
         order = np.argsort(x[pick])
-        ax.plot(x[pick][order], ds["sigma_load"].values[pick][order], "o-",
-                label=f"{ds.attrs.get('method', '')} {label}".strip())
+        if "sigma_load" in ds:  # absent when every sample failed
+            ax.plot(x[pick][order], ds["sigma_load"].values[pick][order], "o-",
+                    label=f"{ds.attrs.get('method', '')} {label}".strip())
         if "sigma_load_janssen" in ds:
             ax.plot(x[pick][order], ds["sigma_load_janssen"].values[pick][order], "k--",
                     lw=0.8)

@@ -1,0 +1,97 @@
+"""``granucol verify calculix``: granucol's elastic FE against CalculiX on the same meshes."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from granucol.cli.common import (
+    DEFAULT_CASE,
+    CaseOption,
+    JsonOption,
+    OutOption,
+    Outputs,
+    SetOption,
+    command_group,
+    console,
+    emit,
+    option_names,
+    print_each_written,
+    resolve_case,
+)
+from granucol.cli.export import PenaltyOption, WedgeCorrectionOption
+from granucol.errors import InputError
+from granucol.io import write_json
+
+verify_app = command_group("verify", "Compare granucol with independent solvers.")
+
+
+@verify_app.command("calculix")
+def calculix_command(
+    case: CaseOption = DEFAULT_CASE,
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    problem: Annotated[
+        list[str] | None,
+        typer.Option("--problem", help="long-column, uniaxial-strain, mobilization (repeatable; "
+                     "default long-column and mobilization)."),
+    ] = None,
+    wedge_correction: WedgeCorrectionOption = True,
+    penalty: PenaltyOption = 1.0e4,
+    stick: Annotated[
+        float, typer.Option("--stick", help="ccx stick slope, in units of the normal penalty.")
+    ] = 1.0e-2,
+) -> None:
+    """Run ccx on the elastic problems and compare (small meshes unless [mesh] sets them)."""
+    from granucol.export import ContactSettings
+    from granucol.validation.calculix import DEFAULT_MESHES, ccx_executable, verify
+
+    problems = tuple(problem or ("long-column", "mobilization"))
+    for p in problems:
+        if p not in DEFAULT_MESHES:
+            raise InputError(f"must be one of {', '.join(DEFAULT_MESHES)}, got {p!r}",
+                             field="--problem")
+    if not (penalty > 0 and stick > 0):
+        raise InputError("must be > 0", field="--penalty" if not penalty > 0 else "--stick")
+    c = resolve_case(case, set_)
+    outputs = Outputs(out)
+    exe = ccx_executable()
+    contact = ContactSettings(normal_factor=penalty, stick_factor=stick,
+                              wedge_correction=wedge_correction)
+    try:
+        with option_names({"problems": "--problem", "contact": "--penalty"}):
+            results = verify(c, problems, contact)
+    except RuntimeError as exc:
+        raise InputError(str(exc), field="ccx") from None
+    comparisons = [x.to_dict() for r in results for x in r.comparisons]
+    payload = {
+        "comparisons": comparisons,
+        "max_relative_difference": max(x["relative_difference"] for x in comparisons),
+        "wedge_correction": wedge_correction,
+        "ccx": exe,
+        "case": c.name,
+        "problems": [
+            {"problem": r.problem, "mesh": list(r.mesh), "seconds_granucol": r.seconds_granucol,
+             "seconds_calculix": r.seconds_calculix, "deck": r.deck_info}
+            for r in results
+        ],
+    }
+    outputs.write("verify-calculix.json", lambda p: write_json(p, payload))
+
+    def render() -> None:
+        con = console()
+        con.print(f"granucol vs CalculiX ({exe}), case '{c.name}', wedge correction "
+                  f"{'on' if wedge_correction else 'off'}")
+        width = max(len(x["quantity"]) for x in comparisons)
+        con.print(f"  {'quantity':<{width}}  {'granucol':>12}  {'calculix':>12}  {'rel. diff':>9}")
+        for x in comparisons:
+            con.print(f"  {x['quantity']:<{width}}  {x['granucol']:>12.6g}  "
+                      f"{x['calculix']:>12.6g}  {x['relative_difference']:>9.2e}")
+        for r in results:
+            con.print(f"  {r.problem}: mesh {r.mesh[0]} x {r.mesh[1]}, granucol "
+                      f"{r.seconds_granucol:.2f} s, ccx {r.seconds_calculix:.2f} s")
+        print_each_written(con, outputs)
+
+    emit(payload, as_json, render)

@@ -1,0 +1,191 @@
+"""Compiled (numba) point loops: the pieces shared with the cap, and the Drucker-Prager update.
+
+The one-point elastic predictor (:func:`_trial`), the assembly of the consistent tangent
+(:func:`_tangent`) and the cone return (:func:`_cone`), used by :mod:`._kernel_cap` too, and
+:func:`dp_update`, the kernel of :class:`.plasticity.DruckerPrager`. Each function is the
+one-point transcription of the numpy function named in its docstring (the reference, in
+:mod:`.assembly`, :mod:`.returns` and :mod:`.plasticity`); see :mod:`._cap_kernel`, the
+entry point the models load.
+
+numba's cache (``cache=True``) is keyed on the file of each function only: a cached
+function of :mod:`._kernel_cap` holds the machine code of what it calls here, and a change
+here does not invalidate it. After changing this file, touch ``_kernel_cap.py`` (or remove
+its ``__pycache__/_kernel_cap.*`` files).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from granucol.constitutive.base import (
+    REGIME_APEX,
+    REGIME_CONE,
+    REGIME_ELASTIC,
+    SQRT2,
+    deviatoric_projector,
+    isotropic_tangent,
+    shear_weights,
+    unit_m,
+)
+
+# the tolerances are those of returns.py (imported from there they would make numba load
+# with plasticity); test_constitutive_kernel checks that they are equal
+YIELD_TOL = 1e-12
+NEWTON_TOL = 1e-14
+NEWTON_MAXIT = 60
+STAGNATION_TOL = 1e-9
+CORNER_TOL = 1e-10
+CORNER_ULPS = 64.0
+EPS = float(np.finfo(float).eps)
+
+#: what the caller asks for: no tangent, the consistent one, the prediction operator
+MODE_NONE, MODE_CONSISTENT, MODE_PREDICTION = 0, 1, 2
+MODES = {"none": MODE_NONE, "consistent": MODE_CONSISTENT, "prediction": MODE_PREDICTION}
+
+# error_model="numpy": a division by zero gives inf or nan as in the numpy path (and no
+# ZeroDivisionError check on every division)
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@_jit
+def _nanmax(a, b):
+    """``np.maximum`` for scalars (NaN propagates, unlike ``max``)."""
+    if a != a or b != b:
+        return math.nan
+    return a if a >= b else b
+
+
+# ------------------------------------------------------------------ trial and assembly
+
+
+@_jit
+def _trial(stress, dstrain, C, w, out_s, out_n):
+    """:func:`.assembly.elastic_trial` for one point (rows ``stress``, ``dstrain``):
+    deviator in ``out_s``, direction in ``out_n``; returns ``(I1, t)``."""
+    nc = stress.shape[0]
+    for j in range(nc):
+        acc = 0.0
+        for l in range(nc):
+            acc += dstrain[l] * C[j, l]
+        out_s[j] = stress[j] + acc
+    i1 = out_s[0] + out_s[1] + out_s[2]
+    for j in range(3):
+        out_s[j] -= i1 / 3.0
+    j2 = 0.0
+    for j in range(nc):
+        j2 += out_s[j] * w[j] * out_s[j]
+    t = math.sqrt(_nanmax(0.5 * j2, 0.0))
+    norm = SQRT2 * t
+    for j in range(nc):
+        out_n[j] = out_s[j] / norm if norm > 1e-300 else 0.0
+    return i1, t
+
+
+@_jit
+def _tangent(n, m, P, ratio, a00, a01, a10, a11, K, G, out):
+    nc = n.shape[0]
+    cv0, cv1 = 3.0 * K * a00, SQRT2 * G * a01
+    cd0, cd1 = 3.0 * K * a10, SQRT2 * G * a11
+    g2 = 2.0 * G * ratio
+    for j in range(nc):
+        mj = m[j] / 3.0
+        nj = SQRT2 * n[j]
+        for l in range(nc):
+            left_vol = cv0 * m[l] + cv1 * n[l]
+            left_dev = cd0 * m[l] + cd1 * n[l]
+            out[j, l] = mj * left_vol + nj * left_dev + g2 * (P[j, l] - n[j] * n[l])
+
+
+# ------------------------------------------------------------------ returns (xi = -I1)
+
+
+@_jit
+def _cone(xi_tr, t_tr, K, G, alpha, k):
+    """:func:`.returns.cone_return`: ``(xi, t, ratio, a00, a01, a10, a11, regime)``."""
+    h = G + 9.0 * K * alpha * alpha
+    f = t_tr - (k + alpha * xi_tr)
+    dlam = f / h
+    t = t_tr - G * dlam
+    xi = xi_tr + 9.0 * K * alpha * dlam
+    if t < 0.0:
+        if alpha > 0:
+            xi = -k / alpha
+        return xi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, REGIME_APEX
+    a00 = 1.0 - 9.0 * K * alpha * alpha / h
+    a01 = -9.0 * K * alpha / h
+    a10 = -G * alpha / h
+    a11 = 1.0 - G / h
+    ratio = t / t_tr if t_tr > 0 else 0.0
+    return xi, t, ratio, a00, a01, a10, a11, REGIME_CONE
+
+
+@_jit
+def _is_zero(row):
+    for v in row:
+        if v != 0.0:
+            return False
+    return True
+
+
+@_jit
+def _dp_point(stress, dstrain, i1_tr_t, K, G, E, alpha, k, C, w, s, n):
+    i1_tr, t_tr = _trial(stress, dstrain, C, w, s, n)
+    xi_tr = -i1_tr
+    f = t_tr - (k + alpha * xi_tr)
+    scale = abs(xi_tr) + t_tr + abs(k) + 1e-4 * E
+    xi, ratio, a00, a01, a10, a11 = xi_tr, 1.0, 1.0, 0.0, 0.0, 1.0
+    regime = REGIME_ELASTIC
+    if f > YIELD_TOL * scale:
+        xi, _, ratio, a00, a01, a10, a11, regime = _cone(xi_tr, t_tr, K, G, alpha, k)
+    i1_tr_t[0] = i1_tr
+    return -xi, ratio, a00, a01, a10, a11, regime
+
+
+@_jit
+def dp_update(stress, state, dstrain, mode, K, G, E, alpha, k, C, w, m, P):
+    """:meth:`.plasticity.DruckerPrager._update_numpy` over all points:
+    ``(stress_new, state_new, tangent, status)``; state columns ``eps_v_p, regime``."""
+    npts, nc = stress.shape
+    stress_new = np.empty_like(stress)
+    state_new = state.copy()
+    tangent = np.empty((npts if mode != MODE_NONE else 0, nc, nc))
+    status = np.zeros(npts, dtype=np.int64)
+    s = np.empty(nc)
+    n = np.empty(nc)
+    zero = np.zeros(nc)
+    i1_tr = np.zeros(1)
+    for i in range(npts):
+        i1, ratio, a00, a01, a10, a11, regime = _dp_point(
+            stress[i], dstrain[i], i1_tr, K, G, E, alpha, k, C, w, s, n
+        )
+        for j in range(nc):
+            stress_new[i, j] = i1 * m[j] / 3.0 + ratio * s[j]
+        state_new[i, 0] += (i1_tr[0] - i1) / (3.0 * K)
+        state_new[i, 1] = regime
+        if mode == MODE_PREDICTION and not _is_zero(dstrain[i]):
+            # the consistent tangent at a zero increment
+            _, ratio, a00, a01, a10, a11, _ = _dp_point(stress[i], zero, i1_tr,
+                                                        K, G, E, alpha, k, C, w, s, n)  # fmt: skip
+        if mode != MODE_NONE:
+            _tangent(n, m, P, ratio, a00, a01, a10, a11, K, G, tangent[i])
+    return stress_new, state_new, tangent, status
+
+
+def _voigt(K: float, G: float, ncomp: int):
+    return (
+        isotropic_tangent(K, G, ncomp),
+        shear_weights(ncomp),
+        unit_m(ncomp),
+        deviatoric_projector(ncomp),
+    )
+
+
+def update_dp(mat, stress, state, dstrain, tangent="consistent"):
+    """Kernel update of a :class:`.plasticity.DruckerPrager` on checked float64 arrays."""
+    return dp_update(
+        stress, state, dstrain, MODES[tangent], mat.K, mat.G, mat.E, mat.alpha, mat.k,
+        *_voigt(mat.K, mat.G, stress.shape[-1]),
+    )  # fmt: skip

@@ -1,0 +1,419 @@
+"""A granular column in a tube as a LAMMPS session: grains, walls, a rigid plate.
+
+Geometry (SI inside LAMMPS, mm outside): the tube axis is z, up; gravity
+points down. Grains are atom type 1; a rigid plate (a disc of spheres
+moved as one body by ``fix aveforce``, the dead weight on top of the
+column, or moved at a constant speed by ``fix move``: the top piston) is
+type 2; a rigid bottom disc of half-size spheres (held fixed, then by a
+constant force: the support of the top push) is type 3. The bottom is a
+flat ``wall/gran`` plane at z = 0 unless the disc replaces it. The
+tube is ``fix wall/gran ... zcylinder`` moving along its axis (``shear
+z``): pushing a column from the bottom with the tube fixed is the same
+motion, seen from the piston, as the tube moving down past a fixed bottom
+(Galilean invariance), so the piston is the fixed bottom plane and the
+contact history of the bottom is never lost.
+
+Contacts: ``pair_style granular`` with ``hooke`` normal, ``linear_history``
+tangential (kt = 2/7 kn) and ``coeff_restitution`` damping, the same model
+for the walls with the wall friction; ``gran/hooke/history`` is avoided
+(LAMMPS documents a tangential-friction bug in it for 28Mar23 - Jun26).
+
+Forces are read per wall from the ``contacts`` per-atom arrays of the
+wall fixes and from ``fix store/force`` on the plate, averaged over each
+output interval with ``fix ave/time`` (read from memory, never a file).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from granucol.dem.bodies import DISC, GRAIN, PLATE, column_atoms
+from granucol.dem.engine import GRAVITY, MM, Session, write_data_file
+from granucol.dem.params import DemParameters
+
+
+@dataclass
+class Packing:
+    """Grains at rest in the tube (mm, kg/m^3), without contact history."""
+
+    positions: np.ndarray
+    diameters: np.ndarray
+    solid_density: float
+    height: float
+    packing_fraction: float
+    seed: int
+    info: dict = field(default_factory=dict)
+
+    @property
+    def particles(self) -> int:
+        return len(self.diameters)
+
+    @property
+    def masses_kg(self) -> np.ndarray:
+        return self.solid_density * math.pi / 6.0 * (self.diameters * MM) ** 3
+
+    @property
+    def weight(self) -> float:
+        """N."""
+        return float(self.masses_kg.sum() * GRAVITY)
+
+    def bulk_unit_weight(self, radius: float) -> float:
+        """N/mm^3: weight over the volume of the column of height ``height``."""
+        return self.weight / (math.pi * radius**2 * self.height)
+
+    def below(self, height: float) -> Packing:
+        """The grains whose centres lie below ``height`` (the top of the column removed)."""
+        keep = self.positions[:, 2] <= height
+        return Packing(self.positions[keep], self.diameters[keep], self.solid_density,
+                       height, self.packing_fraction, self.seed, dict(self.info))
+
+
+@dataclass
+class Sample:
+    """Forces on the grains averaged over one output interval (N, +z up) and the state."""
+
+    time: float
+    tube: float
+    bottom: float
+    plate: float
+    top: float
+    total: float
+    weight: float
+    momentum_rate: float
+    kinetic_energy: float
+    max_overlap: float  # over the mean diameter
+    top_z: float  # mm: mean height of the marked top grains (or the plate)
+    disc: float = 0.0  # the bottom disc on the grains
+    bottom_z: float = 0.0  # mm: mean height of the marked bottom grains
+    piston_z: float = 0.0  # mm: mean height of the plate (0 without one)
+
+
+def hooke(p: DemParameters, mu: float) -> str:
+    kn = p.stiffness * 1e3  # N/mm -> N/m
+    kt = p.tangential_stiffness * 1e3
+    return (f"hooke {kn:.8g} {p.restitution:.8g} tangential linear_history {kt:.8g} 1.0 "
+            f"{mu:.8g} damping coeff_restitution")
+
+
+def _end_ids(positions: np.ndarray, depth: float) -> tuple[np.ndarray, np.ndarray]:
+    """LAMMPS ids of the grains within ``depth`` (mm) of the top and of the bottom grain."""
+    z0 = positions[:, 2] if len(positions) else np.zeros(0)
+    cut = (z0.max() - depth) if len(z0) else 0.0
+    low = (z0.min() + depth) if len(z0) else 0.0
+    return np.nonzero(z0 >= cut)[0] + 1, np.nonzero(z0 <= low)[0] + 1
+
+
+class Column:
+    """Grains in the tube with a bottom plane (or a bottom disc); optionally a top plate."""
+
+    def __init__(self, params: DemParameters, positions: np.ndarray, diameters: np.ndarray,
+                 solid_density: float, *, plate: bool = False, disc: bool = False,
+                 output_every: int = 200, threads: int = 1, box_top: float | None = None,
+                 box_bottom: float | None = None, top_grains: float = 2.0):
+        self.p = params
+        self.solid_density = solid_density
+        self.output_every = int(output_every)
+        self.dt = params.timestep(solid_density)
+        d = params.diameter
+        self.has_plate, self.has_disc, self.has_plane = plate, disc, not disc
+        self.n_grains = len(diameters)
+        x, dia, types, self.n_plate, self.n_disc = column_atoms(params, positions, diameters,
+                                                               plate, disc)
+        top = box_top if box_top is not None else float(x[:, 2].max()) + 4 * d
+        bottom = -2 * d if box_bottom is None else box_bottom
+        half = params.radius + 2 * d
+        box = (-half * MM, half * MM, -half * MM, half * MM, bottom * MM, top * MM)
+        self.session = Session(threads=threads)
+        self._read_data(x, dia, np.full(len(dia), solid_density), types, box)
+        self._define_contacts()
+        if self.has_plane:
+            self._define_plane()
+        self.tube_velocity = 0.0
+        self._define_tube(0.0)
+        exclude = []
+        if plate:
+            exclude.append(f"{PLATE} {PLATE}")
+            self._define_plate()
+        if disc:
+            exclude += [f"{DISC} {DISC}", f"{PLATE} {DISC}"]
+            self._define_disc()
+        for pair in exclude:
+            self.session(f"neigh_modify exclude type {pair}")
+        self.session("""
+        compute ftotal grains reduce sum fz
+        compute ke grains ke
+        """)
+        self._define_averages()
+        self.weight = float(self.session.atoms("rmass")[:self.n_grains].sum() * GRAVITY)
+        self.top_ids, self.bottom_ids = _end_ids(positions, top_grains * d)
+        self._last_momentum = 0.0
+        self._dirty = True
+
+    # ---------------------------------------------------------------- setup
+    def _read_data(self, x: np.ndarray, dia: np.ndarray, density: np.ndarray,
+                   types: np.ndarray, box: tuple[float, ...]) -> None:
+        """The atoms (mm in, SI in LAMMPS) through a data file that lives only for the read."""
+        with tempfile.TemporaryDirectory() as tmp:
+            data = Path(tmp) / "packing.data"
+            write_data_file(data, x * MM, dia * MM, density, types, box)
+            self.session(f"""
+            units si
+            atom_style sphere
+            atom_modify map array
+            boundary f f f
+            newton off
+            comm_modify vel yes
+            read_data {data}
+            """)
+
+    def _define_contacts(self) -> None:
+        """Neighbour lists, the grain contact law, the groups, time integration and gravity."""
+        params = self.p
+        self.session(f"""
+        neighbor {0.2 * params.d_max * MM:.8g} bin
+        neigh_modify delay 0 every 1 check yes
+        pair_style granular
+        pair_coeff * * {hooke(params, params.particle_friction)}
+        group grains type {GRAIN}
+        group plate type {PLATE}
+        group disc type {DISC}
+        timestep {self.dt:.8g}
+        fix integrate grains nve/sphere
+        fix gravity grains gravity {GRAVITY} vector 0 0 -1
+        variable zero equal 0.0
+        thermo_modify lost ignore
+        """)
+
+    def _define_plane(self) -> None:
+        self.session(f"fix bottom grains wall/gran granular "
+                     f"{hooke(self.p, self.p.wall_friction)} zplane 0.0 NULL contacts")
+        self.session("compute fbottom grains reduce sum f_bottom[4]")
+
+    def _define_plate(self) -> None:
+        """The plate's force on the grains, then the plate as a dead load of zero."""
+        self.session("""
+        fix plate_store plate store/force
+        compute fplate plate reduce sum f_plate_store[3]
+        """)
+        self.plate_mode = "none"
+        self.plate_force = 0.0
+        self.set_plate_force(0.0)
+
+    def _define_disc(self) -> None:
+        """The disc's force on the grains, then the disc held in place."""
+        self.session("""
+        fix disc_store disc store/force
+        compute fdisc disc reduce sum f_disc_store[3]
+        """)
+        self.disc_mode = "none"
+        self.hold_disc()
+
+    # ------------------------------------------------------------- controls
+    def _define_averages(self) -> None:
+        terms = ["c_ftube", "c_fbottom" if self.has_plane else "v_zero",
+                 "c_fplate" if self.has_plate else "v_zero",
+                 "c_fdisc" if self.has_disc else "v_zero", "c_ftotal"]
+        self.session(f"fix averages all ave/time 1 {self.output_every} {self.output_every} "
+                     + " ".join(terms))
+
+    def _define_tube(self, velocity_mm_s: float) -> None:
+        shear = f" shear z {velocity_mm_s * MM:.10g}" if velocity_mm_s else ""
+        self.session(f"fix tube grains wall/gran granular {hooke(self.p, self.p.wall_friction)} "
+                     f"zcylinder {self.p.radius * MM:.10g} contacts{shear}")
+        self.session("compute ftube grains reduce sum f_tube[4]")
+
+    def set_tube_velocity(self, velocity_mm_s: float) -> None:
+        """Move the tube along its axis (mm/s, + up); the wall contacts restart."""
+        self.session("unfix averages")
+        self.session("uncompute ftube")
+        self.session("unfix tube")
+        self._define_tube(velocity_mm_s)
+        self._define_averages()
+        self.tube_velocity = velocity_mm_s
+        self._dirty = True
+
+    def remove_bottom(self) -> None:
+        """Take the bottom plane away (the column then hangs on the wall)."""
+        if not self.has_plane:
+            return
+        self.session("unfix averages")
+        self.session("uncompute fbottom")
+        self.session("unfix bottom")
+        self.has_plane = False
+        self._define_averages()
+        self._dirty = True
+
+    def _release_plate(self) -> None:
+        for fix in {"dead": ("plate_force", "plate_fix"), "moving": ("plate_push",),
+                    "none": ()}[self.plate_mode]:
+            self.session(f"unfix {fix}")
+        if self.plate_mode == "dead":
+            self.session("unfix plate_move")
+        self.plate_mode = "none"
+
+    def set_plate_force(self, force: float) -> None:
+        """The plate as a dead load (N, + up: a top weight is negative)."""
+        self._release_plate()
+        per_atom = force / self.n_plate
+        self.session("fix plate_move plate nve")
+        self.session(f"fix plate_force plate aveforce NULL NULL {per_atom:.10g}")
+        self.session("fix plate_fix plate setforce 0.0 0.0 NULL")
+        self.plate_mode = "dead"
+        self.plate_force = force
+        self._dirty = True
+
+    def move_plate(self, velocity_mm_s: float) -> None:
+        """The plate as a piston moving at a constant speed (mm/s, + up) from where it is."""
+        self._release_plate()
+        self.session("velocity plate set 0.0 0.0 0.0")
+        self.session(f"fix plate_push plate move linear 0.0 0.0 {velocity_mm_s * MM:.10g}")
+        self.plate_mode = "moving"
+        self._dirty = True
+
+    def _release_disc(self) -> None:
+        for fix in {"held": ("disc_hold",), "force": ("disc_force", "disc_fix", "disc_move"),
+                    "none": ()}[self.disc_mode]:
+            self.session(f"unfix {fix}")
+        self.disc_mode = "none"
+
+    def hold_disc(self) -> None:
+        """The bottom disc fixed in space (a rigid bottom)."""
+        self._release_disc()
+        self.session("velocity disc set 0.0 0.0 0.0")
+        self.session("fix disc_hold disc move linear 0.0 0.0 0.0")
+        self.disc_mode = "held"
+        self._dirty = True
+
+    def set_disc_force(self, force: float) -> None:
+        """The bottom disc held by a constant force (N, + up: a support pushes up)."""
+        self._release_disc()
+        self.session("fix disc_move disc nve")
+        self.session(f"fix disc_force disc aveforce NULL NULL {force / self.n_disc:.10g}")
+        self.session("fix disc_fix disc setforce 0.0 0.0 NULL")
+        self.disc_mode = "force"
+        self._dirty = True
+
+    def delete_above(self, height: float) -> None:
+        """Remove the grains whose centres lie above ``height`` (mm)."""
+        z = height * MM
+        self.session(f"region above block INF INF INF INF {z:.10g} INF units box")
+        self.session("group above region above")
+        self.session("group above_grains intersect above grains")
+        self.session("delete_atoms group above_grains compress no")
+        self.session("group above delete")
+        self.session("group above_grains delete")
+        self.session("region above delete")
+        self.weight = float(self.grain_masses().sum() * GRAVITY)
+        self._dirty = True
+
+    # ------------------------------------------------------------ running
+    def run_block(self) -> Sample:
+        steps = self.output_every
+        if self._dirty:
+            self.session.lmp.command(f"run {steps} post no")
+            self._dirty = False
+        else:
+            self.session.run(steps)
+        return self.sample()
+
+    def grain_masses(self) -> np.ndarray:
+        types = self.session.atoms("type")
+        return self.session.atoms("rmass")[types == GRAIN]
+
+    def sample(self) -> Sample:
+        s = self.session
+        vec = s.fix_vector("averages", 5)
+        types = s.atoms("type")
+        grains = types == GRAIN
+        v = s.atoms("v")
+        m = s.atoms("rmass")
+        momentum = float((m[grains] * v[grains, 2]).sum())
+        interval = self.output_every * self.dt
+        rate = (momentum - self._last_momentum) / interval
+        self._last_momentum = momentum
+        ke = float(s.lmp.extract_compute("ke", 0, 0))
+        ids = s.atoms("id")
+        z = s.atoms("x")[:, 2] / MM
+
+        def mean_z(mask) -> float:
+            return float(z[mask].mean()) if mask.any() else 0.0
+
+        piston_z = mean_z(types == PLATE) if self.has_plate else 0.0
+        top_z = piston_z if self.has_plate else mean_z(np.isin(ids, self.top_ids))
+        return Sample(time=s.time, tube=float(vec[0]), bottom=float(vec[1]),
+                      plate=-float(vec[2]), top=0.0, total=float(vec[4]), weight=self.weight,
+                      momentum_rate=rate, kinetic_energy=ke, max_overlap=self.max_overlap(),
+                      top_z=top_z, disc=-float(vec[3]),
+                      bottom_z=mean_z(np.isin(ids, self.bottom_ids) & grains),
+                      piston_z=piston_z)
+
+    def max_overlap(self) -> float:
+        """Largest overlap of any contact (grain-grain, grain-wall, grain-plate) over d."""
+        s = self.session
+        x = s.atoms("x") / MM
+        r = s.atoms("radius") / MM
+        types = s.atoms("type")
+        grains = types == GRAIN
+        worst = 0.0
+        if len(x) > 1:
+            tree = cKDTree(x)
+            pairs = tree.query_pairs(2.0 * r.max(), output_type="ndarray")
+            if len(pairs):
+                i, j = pairs[:, 0], pairs[:, 1]
+                rigid = (types[i] != GRAIN) & (types[j] != GRAIN)  # one body, no contact
+                gap = np.linalg.norm(x[i] - x[j], axis=1) - r[i] - r[j]
+                gap = gap[~rigid]
+                if gap.size:
+                    worst = max(worst, float(-gap.min()))
+        xg, rg = x[grains], r[grains]
+        if len(xg):
+            worst = max(worst, float((np.hypot(xg[:, 0], xg[:, 1]) + rg - self.p.radius).max()))
+            if self.has_plane:
+                worst = max(worst, float((rg - xg[:, 2]).max()))
+        return max(worst, 0.0) / self.p.diameter
+
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Grain positions (mm), diameters (mm) and velocities (mm/s)."""
+        s = self.session
+        grains = s.atoms("type") == GRAIN
+        return (s.atoms("x")[grains] / MM, 2 * s.atoms("radius")[grains] / MM,
+                s.atoms("v")[grains] / MM)
+
+    def plate_state(self) -> tuple[np.ndarray, np.ndarray]:
+        s = self.session
+        plate = s.atoms("type") == PLATE
+        return s.atoms("x")[plate] / MM, 2 * s.atoms("radius")[plate] / MM
+
+    def settled(self, sample: Sample, tolerance: float = 1e-4) -> bool:
+        """Kinetic energy per grain below ``tolerance`` m g d of a mean grain."""
+        n = max(self.n_grains, 1)
+        mg_d = self.weight / n * self.p.diameter * MM
+        return sample.kinetic_energy / n < tolerance * mg_d
+
+    def relax(self, max_time: float, min_time: float = 0.0, tolerance: float = 1e-4,
+              on_block=None) -> Sample:
+        """Run until the grains are at rest (kinetic energy) or ``max_time`` (s) has passed."""
+        start = self.session.time
+        sample = self.run_block()
+        while True:
+            if on_block is not None:
+                on_block(sample)
+            elapsed = self.session.time - start
+            if elapsed >= max_time or (elapsed >= min_time and self.settled(sample, tolerance)):
+                return sample
+            sample = self.run_block()
+
+    def close(self) -> None:
+        self.session.close()
+
+    def __enter__(self) -> Column:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

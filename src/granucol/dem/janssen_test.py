@@ -1,0 +1,156 @@
+"""``dem janssen``: the classic Janssen test on grains, and the fit of mu K.
+
+The tube slides slowly upwards past the column (the bottom fixed), so that
+the wall friction is mobilized upwards everywhere, as in a filled silo
+(thesis section 2.2). The bottom force (the apparent weight) is measured
+for a series of fill heights, obtained by removing the grains from the top
+of one packing. Janssen's eq 2.12 with sigma_0 = 0 integrated over the
+cross-section gives the apparent mass ratio
+
+    M_app / M = (1 - exp(-a h)) / (a h),   a = 2 mu K / R,
+
+with the Janssen length lambda = 1 / a; a is fitted by least squares and
+mu K = a R / 2 with a 95 % confidence interval.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize, stats
+
+from granucol.dem.column import Column, Packing, Sample
+from granucol.dem.packing import packing_fraction
+from granucol.dem.params import DemParameters
+
+
+@dataclass
+class JanssenStage:
+    height: float  # mm (flat-top equivalent)
+    particles: int
+    weight: float  # N
+    bottom_force: float  # N, compression-positive
+    wall_force: float  # N, friction carried by the tube (upwards on the grains)
+    samples: list[Sample] = field(default_factory=list)
+
+    @property
+    def apparent_mass_ratio(self) -> float:
+        return self.bottom_force / self.weight
+
+
+@dataclass
+class JanssenTest:
+    params: DemParameters
+    packing: Packing
+    stages: list[JanssenStage]
+    decay_rate: float  # 1/mm
+    decay_rate_ci: tuple[float, float]
+    wall_speed: float  # mm/s
+    steps: int
+    timestep: float
+    snapshots: list = field(default_factory=list)
+
+    @property
+    def janssen_length(self) -> float:
+        return math.inf if self.decay_rate <= 0 else 1.0 / self.decay_rate
+
+    @property
+    def mu_K(self) -> float:
+        return self.decay_rate * self.params.radius / 2.0
+
+    @property
+    def mu_K_ci(self) -> tuple[float, float]:
+        lo, hi = self.decay_rate_ci
+        return (lo * self.params.radius / 2.0, hi * self.params.radius / 2.0)
+
+    @property
+    def samples(self) -> list[Sample]:
+        return [s for stage in self.stages for s in stage.samples]
+
+    @property
+    def max_overlap(self) -> float:
+        return max(s.max_overlap for s in self.samples)
+
+    def balance_errors(self) -> tuple[float, float]:
+        """Largest relative errors over all outputs: the engine's force sum (bottom + tube -
+        weight against the total force on the grains) and the static balance (inertia)."""
+        engine = max(abs(s.bottom + s.tube + s.plate + s.disc - s.weight - s.total) / s.weight
+                     for s in self.samples)
+        static = max(abs(st.bottom_force + st.wall_force - st.weight) / st.weight
+                     for st in self.stages)
+        return engine, static
+
+
+def ratio_model(h: np.ndarray, a: float) -> np.ndarray:
+    """(1 - exp(-a h)) / (a h), continuous at a = 0."""
+    x = a * np.asarray(h, float)
+    small = np.abs(x) < 1e-8
+    safe = np.where(small, 1.0, x)
+    return np.where(small, 1.0 - x / 2, -np.expm1(-safe) / safe)
+
+
+def fit_decay_rate(heights: np.ndarray, ratios: np.ndarray) -> tuple[float, tuple[float, float]]:
+    """Least-squares a >= 0 of M_app/M = (1 - e^{-a h})/(a h), 95 % interval (t, dof n-1)."""
+    heights = np.asarray(heights, float)
+    ratios = np.asarray(ratios, float)
+    guess = 1.0 / max(heights.mean(), 1e-9)
+    popt, pcov = optimize.curve_fit(ratio_model, heights, ratios, p0=[guess],
+                                    bounds=([0.0], [np.inf]))
+    a = float(popt[0])
+    dof = max(len(heights) - 1, 1)
+    se = float(np.sqrt(pcov[0, 0])) if np.isfinite(pcov[0, 0]) else 0.0
+    half = stats.t.ppf(0.975, dof) * se
+    return a, (max(a - half, 0.0), a + half)
+
+
+def _flat_height(positions: np.ndarray, diameters: np.ndarray, p: DemParameters,
+                 phi: float) -> float:
+    volume = float((math.pi / 6 * diameters**3).sum())
+    return volume / (phi * p.area)
+
+
+def janssen_test(p: DemParameters, packing: Packing, *, stages: int = 8,
+                 wall_speed: float | None = None, relax_time: float = 0.05,
+                 measure_time: float = 0.05, threads: int = 1, on_block=None,
+                 snapshot=None) -> JanssenTest:
+    """Apparent mass against fill height, from the full packing down to ~2 grain layers."""
+    if stages < 3:
+        raise ValueError("at least 3 stages are needed to fit a Janssen length")
+    speed = wall_speed if wall_speed is not None else 0.05 * p.diameter / measure_time
+    phi = packing.packing_fraction
+    top = float(packing.positions[:, 2].max())
+    cuts = np.linspace(top + 1e-9, 2.0 * p.diameter, stages)
+    results: list[JanssenStage] = []
+    with Column(p, packing.positions, packing.diameters, packing.solid_density,
+                threads=threads) as column:
+        column.set_tube_velocity(speed)
+        for cut in cuts:
+            column.delete_above(float(cut))
+            column.relax(max_time=relax_time, min_time=relax_time, on_block=on_block)
+            samples = []
+            start = column.session.time
+            while column.session.time - start < measure_time - 1e-12:
+                sample = column.run_block()
+                samples.append(sample)
+                if on_block is not None:
+                    on_block(sample)
+            x, dia, _ = column.state()
+            results.append(JanssenStage(
+                height=_flat_height(x, dia, p, phi), particles=len(dia),
+                weight=column.weight,
+                bottom_force=float(np.mean([s.bottom for s in samples])),
+                wall_force=float(np.mean([s.tube for s in samples])), samples=samples))
+            if snapshot is not None:
+                snapshot(len(results) - 1, x, dia)
+        steps = int(column.session.lmp.extract_global("ntimestep"))
+        dt = column.dt
+    h = np.array([s.height for s in results])
+    ratio = np.array([s.apparent_mass_ratio for s in results])
+    a, ci = fit_decay_rate(h, ratio)
+    return JanssenTest(p, packing, results, a, ci, speed, steps, dt)
+
+
+__all__ = ["JanssenTest", "JanssenStage", "fit_decay_rate", "janssen_test", "packing_fraction",
+           "ratio_model"]

@@ -1,0 +1,425 @@
+"""One granucol FE problem as one ABAQUS or CalculiX input deck.
+
+Geometry and numbering. Nodes and elements keep granucol's numbering plus
+one (decks count from 1). The deck's coordinates are those of an
+axisymmetric ABAQUS/CalculiX model: ``x = r`` and ``y = L - z``, the height
+above the bottom face (granucol's ``z`` is the depth below the loaded top),
+so gravity acts in ``-y``. granucol's Q4 (local order (r-, z-), (r+, z-),
+(r+, z+), (r-, z+)) is counter-clockwise in (r, z) and clockwise in (x, y):
+the deck lists its corners as 3, 2, 1, 0, counter-clockwise in (x, y) as
+CAX4 requires. Faces of a CAX4: S1 = bottom (y-), S2 = wall side (x+),
+S3 = top (y+), S4 = axis side (x-).
+
+Sets named after granucol's faces: NSET ``TOP``, ``BOTTOM``, ``WALL``,
+``AXIS``, ``ALLNODES``; ELSET ``COLUMN``, ``TOP_ELEMENTS``,
+``BOTTOM_ELEMENTS``, ``WALL_ELEMENTS``; surfaces ``TOP`` (S3), ``BOTTOM``
+(S1), ``WALL`` (S2); the rigid tube ``TUBE``.
+
+The rigid tube wall. ABAQUS: an analytical rigid surface (``*SURFACE,
+TYPE=SEGMENTS`` from below the bottom to above the top along r = R, so its
+normal, the direction vector turned 90 degrees counter-clockwise, points to
+the axis) on a ``*RIGID BODY`` whose reference node is held; hard contact
+(granucol's exact method). CalculiX: a layer of CAX4 elements
+R <= r <= R + h on nodes of their own, every node held (a fixed element
+layer); linear penalty contact (``*SURFACE BEHAVIOR,
+PRESSURE-OVERCLOSURE=LINEAR``) and penalty friction (stick slope),
+node-to-surface with the column's wall as slave. Both: ``*SURFACE
+INTERACTION`` with ``*FRICTION`` mu.
+
+The wedge correction (CalculiX). CalculiX expands each axisymmetric element
+into a 2-degree wedge of 3D elements whose flat wall facets are 1/cos(1 deg)
+wider than the arc they replace; friction on the wall then acts like a
+coefficient mu / cos(1 deg). ``wedge_correction=True`` writes mu cos(1 deg)
+into the CalculiX deck so that it solves granucol's problem (stated in the
+deck's comments).
+
+Faces as granucol has them (:class:`granucol.fem.Face`): a traction is a
+``*DLOAD`` pressure on the face elements, a platen or support a ``*BOUNDARY``
+on u_y of the face nodes, a rough face a ``*BOUNDARY`` on u_r. A wall corner
+node held by a support carries no friction in granucol: the deck holds its u_r
+(zero overclosure, so no contact force). Every other wall corner, of a rough
+face or of a moving platen, keeps u_r free: the wall holds it through contact
+and friction acts, as in granucol (:func:`support_corners`). Loads granucol
+ramps with its load parameter t ramp over the step
+(the default of a static step); loads granucol holds constant
+(``ramp=False``) carry ``AMPLITUDE=HOLD`` (1 from the step's start).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from granucol.errors import InputError
+from granucol.export.inp import Deck
+from granucol.export.materials import STANDARD_GRAVITY, write_material
+
+DIALECTS = ("abaqus", "calculix")
+WEDGE_HALF_ANGLE = 1.0  # deg: CalculiX expands axisymmetric elements into a 2-degree wedge
+#: CCW (x = r, y = L - z) corner order of granucol's Q4 nodes
+CAX4_ORDER = (3, 2, 1, 0)
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """Penalty settings of the CalculiX deck (ABAQUS uses hard contact and its defaults).
+
+    ``normal_stiffness`` (N/mm^3): slope of the linear pressure-overclosure law,
+    ``None``: ``normal_factor`` E / h_wall with h_wall the smallest wall
+    element. ``stick_slope`` (N/mm^3): tangential penalty, ``None``:
+    ``stick_factor`` times the normal stiffness.
+    """
+
+    normal_stiffness: float | None = None
+    stick_slope: float | None = None
+    normal_factor: float = 1.0e4
+    stick_factor: float = 1.0e-2
+    wedge_correction: bool = True
+
+    def resolve(self, E: float, h_wall: float) -> tuple[float, float]:
+        kn = self.normal_stiffness or self.normal_factor * E / h_wall
+        kt = self.stick_slope or self.stick_factor * kn
+        if not (kn > 0 and kt > 0):
+            raise InputError("penalty stiffnesses must be > 0", field="contact")
+        return kn, kt
+
+
+@dataclass(frozen=True)
+class StepSpec:
+    """One ``*STEP``: granucol's load parameter from the previous step's end to ``t_end``."""
+
+    name: str
+    t_end: float
+    increments: int = 10
+    max_increments: int = 1000
+    description: str = ""
+
+
+@dataclass
+class ExportedDeck:
+    """The deck's text and what a reader needs to know about it."""
+
+    text: str
+    problem: str
+    dialect: str
+    n_nodes: int
+    n_elements: int
+    notes: list[str] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def _ids(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a, dtype=np.int64) + 1
+
+
+def write_problem(
+    problem: Any,
+    steps: list[StepSpec],
+    dialect: str,
+    title: str,
+    material: Any,
+    model: str,
+    contact: ContactSettings | None = None,
+    comments: list[str] | None = None,
+) -> ExportedDeck:
+    """The deck of a :class:`granucol.fem.Problem` (Q4 mesh) loaded along ``steps``.
+
+    ``material`` is the case's ``material`` section and ``model`` the model
+    name written (the cards of :mod:`granucol.export.materials`).
+    """
+    _check_exportable(problem, dialect)
+    notes: list[str] = []
+    info: dict[str, Any] = {}
+    d = Deck()
+    _write_heading(d, title, dialect, comments or [])
+    _write_mesh(d, problem.mesh)
+    d.keyword("SOLID SECTION", elset="COLUMN", material="GRANULAR")
+    d.data(1.0)
+    note = write_material(d, "GRANULAR", material, model, dialect, problem.body_force)
+    if note:
+        notes.append(note)
+    held, rough = _write_face_sets(d, problem)
+    if problem.wall is not None:
+        if dialect == "abaqus":
+            info.update(_write_abaqus_tube(d, problem))
+        else:
+            tube = _write_calculix_tube(d, problem, material, contact or ContactSettings())
+            info.update(tube)
+            notes.append(_calculix_contact_note(float(problem.wall.mu), tube))
+    _write_model_boundaries(d, held, rough)
+    _write_steps(d, problem, steps, dialect)
+    mesh = problem.mesh
+    return ExportedDeck(text=d.text(), problem=title, dialect=dialect, n_nodes=mesh.n_nodes,
+                        n_elements=mesh.n_elements, notes=notes, info=info)
+
+
+def _check_exportable(problem: Any, dialect: str) -> None:
+    """Refuse what a deck cannot state: other dialects and elements, extra dofs, mu(p)."""
+    if dialect not in DIALECTS:
+        raise InputError(f"must be abaqus or calculix, got {dialect!r}", field="dialect")
+    if problem.mesh.rule.kind != "q4":
+        raise InputError(f"the export writes CAX4 (q4) meshes, got {problem.mesh.rule.kind!r}",
+                         field="mesh.element")
+    if problem.initial_stress is not None or problem.prescribed is not None:
+        raise InputError("initial stresses and extra prescribed dofs are not exported",
+                         field="problem")
+    if problem.wall is not None and callable(problem.wall.mu):
+        raise InputError("a pressure-dependent mu(p) is not exported", field="wall.mu")
+
+
+def _write_heading(d: Deck, title: str, dialect: str, comments: list[str]) -> None:
+    d.keyword("HEADING")
+    d.data(title)
+    d.comment(f"written by granucol for {'ABAQUS/Standard' if dialect == 'abaqus' else 'CalculiX'}")
+    d.comment("units: N, mm, MPa, s, t/mm^3; axisymmetric: x = r, y = L - z (height above "
+              "the bottom face), gravity in -y")
+    for text in comments:
+        d.comment(text)
+
+
+def _write_mesh(d: Deck, mesh: Any) -> None:
+    """Nodes (x = r, y = L - z), CAX4 elements and the node, element and surface sets."""
+    nn, ne = mesh.n_nodes, mesh.n_elements
+    x = mesh.nodes[:, 0]
+    y = mesh.length - mesh.nodes[:, 1]
+    d.keyword("NODE", nset="ALLNODES")
+    d.rows((i + 1, x[i], y[i]) for i in range(nn))
+    conn = mesh.elements[:, list(CAX4_ORDER)] + 1
+    d.keyword("ELEMENT", type="CAX4", elset="COLUMN")
+    d.rows((e + 1, *conn[e]) for e in range(ne))
+    row = np.arange(ne) // mesh.nr
+    col = np.arange(ne) % mesh.nr
+    sets = {
+        "TOP": _ids(mesh.top_nodes),
+        "BOTTOM": _ids(mesh.bottom_nodes),
+        "WALL": _ids(mesh.wall_nodes),
+        "AXIS": _ids(mesh.axis_nodes),
+    }
+    for name, members in sets.items():
+        d.keyword("NSET", nset=name)
+        d.labels(members)
+    elsets = {
+        "TOP_ELEMENTS": _ids(np.flatnonzero(row == 0)),
+        "BOTTOM_ELEMENTS": _ids(np.flatnonzero(row == mesh.nz - 1)),
+        "WALL_ELEMENTS": _ids(np.flatnonzero(col == mesh.nr - 1)),
+    }
+    for name, members in elsets.items():
+        d.keyword("ELSET", elset=name)
+        d.labels(members)
+    for name, elset, face in (("TOP", "TOP_ELEMENTS", "S3"), ("BOTTOM", "BOTTOM_ELEMENTS", "S1"),
+                              ("WALL", "WALL_ELEMENTS", "S2")):
+        d.keyword("SURFACE", name=name, type="ELEMENT")
+        d.data(elset, face)
+
+
+def _write_face_sets(d: Deck, problem: Any) -> tuple[bool, bool]:
+    """NSETs ``ROUGH`` (u_r held on rough faces) and ``HELD_CORNERS``; which were written."""
+    mesh = problem.mesh
+    held_corner = [int(n) for n in support_corners(problem)]
+    rough_nodes: list[np.ndarray] = []
+    for face, nodes in ((problem.top, mesh.top_nodes), (problem.bottom, mesh.bottom_nodes)):
+        if face.rough:
+            corner_in_contact = problem.wall is not None and int(nodes[-1]) not in held_corner
+            rough_nodes.append(nodes[:-1] if corner_in_contact else nodes)
+    if rough_nodes:
+        d.keyword("NSET", nset="ROUGH")
+        d.labels(_ids(np.unique(np.concatenate(rough_nodes))))
+    if held_corner:
+        d.keyword("NSET", nset="HELD_CORNERS")
+        d.labels(_ids(np.array(sorted(set(held_corner)))))
+    return bool(held_corner), bool(rough_nodes)
+
+
+def _write_abaqus_tube(d: Deck, problem: Any) -> dict[str, Any]:
+    """An analytical rigid surface at r = R on a held rigid body, hard contact with friction."""
+    mesh = problem.mesh
+    L, R = mesh.length, mesh.radius
+    mu = float(problem.wall.mu)
+    ref = mesh.n_nodes + 1
+    d.comment("rigid tube wall: analytical rigid surface at r = R on a held rigid body")
+    d.keyword("NODE", nset="TUBE_REF")
+    d.data(ref, R, 0.5 * L)
+    d.keyword("SURFACE", type="SEGMENTS", name="TUBE")
+    d.data("START", R, -0.1 * L)
+    d.data("LINE", R, 1.1 * L)
+    d.keyword("RIGID BODY", analytical_surface="TUBE", ref_node=ref)
+    d.keyword("SURFACE INTERACTION", name="WALL_FRICTION")
+    if mu > 0:
+        d.keyword("FRICTION")
+        d.data(mu)
+    d.keyword("SURFACE BEHAVIOR", pressure__overclosure="HARD")
+    d.keyword("CONTACT PAIR", interaction="WALL_FRICTION")
+    d.data("WALL", "TUBE")
+    d.keyword("BOUNDARY")
+    d.data("TUBE_REF", 1, 6)
+    return {"mu_written": mu}
+
+
+def _write_calculix_tube(
+    d: Deck, problem: Any, material: Any, contact: ContactSettings
+) -> dict[str, Any]:
+    """A fixed CAX4 layer outside r = R and penalty contact with (wedge-corrected) friction."""
+    mesh = problem.mesh
+    mu = float(problem.wall.mu)
+    kn, kt = contact.resolve(material.E, float(np.min(np.diff(mesh.z_lines))))
+    wedge = math.cos(math.radians(WEDGE_HALF_ANGLE)) if contact.wedge_correction else 1.0
+    mu_written = mu * wedge
+    width = 0.1 * mesh.radius
+    _write_tube_layer(d, mesh, width, material.E, bool(problem.body_force))
+    d.keyword("SURFACE INTERACTION", name="WALL_FRICTION")
+    d.keyword("SURFACE BEHAVIOR", pressure__overclosure="LINEAR")
+    d.data(kn)
+    if contact.wedge_correction and mu:
+        d.comment(f"wedge correction: mu = {mu:g} x cos(1 deg) = {mu_written:.8g} "
+                  "(the 2-degree wedge widens the wall facets by 1/cos(1 deg))")
+    if mu > 0:  # CalculiX rejects a zero friction coefficient: frictionless then
+        d.keyword("FRICTION")
+        d.data(mu_written, kt)
+    d.keyword("CONTACT PAIR", interaction="WALL_FRICTION", type="NODE TO SURFACE")
+    d.data("WALL", "TUBE")
+    d.keyword("BOUNDARY")
+    d.data("TUBE_NODES", 1, 2)
+    return {"mu_written": mu_written, "normal_stiffness": kn, "stick_slope": kt,
+            "wedge_correction": contact.wedge_correction, "tube_width": width}
+
+
+def _write_tube_layer(d: Deck, mesh: Any, width: float, E: float, weighted: bool) -> None:
+    """The CalculiX tube: CAX4 elements R <= r <= R + width on nodes of their own, surface S4."""
+    L, R = mesh.length, mesh.radius
+    # the layer reaches 10 % of L beyond both ends: a sliding column stays on it
+    overhang = 0.1 * L
+    yl = np.concatenate([[L + overhang], L - mesh.z_lines, [-overhang]])
+    nz = yl.size
+    inner = mesh.n_nodes + 1 + np.arange(nz)
+    outer = inner + nz
+    d.comment(f"rigid tube wall: a fixed CAX4 layer {R:g} <= r <= {R + width:g} mm, "
+              f"{-overhang:g} <= y <= {L + overhang:g} mm, every node held")
+    d.keyword("NODE", nset="TUBE_NODES")
+    d.rows((int(inner[j]), R, yl[j]) for j in range(nz))
+    d.rows((int(outer[j]), R + width, yl[j]) for j in range(nz))
+    d.keyword("NSET", nset="TUBE_INNER")
+    d.labels(inner)
+    first = mesh.n_elements + 1
+    d.keyword("ELEMENT", type="CAX4", elset="TUBE_ELEMENTS")
+    # element j spans y_{j+1} .. y_j; CCW: inner-low, outer-low, outer-up, inner-up
+    d.rows((first + j, int(inner[j + 1]), int(outer[j + 1]), int(outer[j]), int(inner[j]))
+           for j in range(nz - 1))
+    d.keyword("SOLID SECTION", elset="TUBE_ELEMENTS", material="TUBE")
+    d.data(1.0)
+    d.keyword("MATERIAL", name="TUBE")
+    d.keyword("ELASTIC")
+    d.data(1000.0 * E, 0.3)
+    if weighted:
+        d.keyword("DENSITY")  # unused (no load on the held layer), avoids a warning
+        d.data(1.0e-9)
+    d.keyword("SURFACE", name="TUBE", type="ELEMENT")
+    d.data("TUBE_ELEMENTS", "S4")
+
+
+def _calculix_contact_note(mu: float, tube: dict[str, Any]) -> str:
+    mu_written = tube["mu_written"]
+    wedge = (f"; wedge correction mu = {mu:g} cos(1 deg) = {mu_written:.6g}"
+             if tube["wedge_correction"] and mu else "")
+    return (f"CalculiX penalty contact: normal {tube['normal_stiffness']:.4g} N/mm^3, "
+            f"stick slope {tube['stick_slope']:.4g} N/mm^3" + wedge)
+
+
+def _write_model_boundaries(d: Deck, held_corners: bool, rough: bool) -> None:
+    """The HOLD amplitude and the conditions of every step: axis, held corners, rough faces."""
+    d.keyword("AMPLITUDE", name="HOLD")
+    d.data(0.0, 1.0, 1.0e6, 1.0)
+    d.keyword("BOUNDARY")
+    d.data("AXIS", 1, 1)
+    if held_corners:
+        d.data("HELD_CORNERS", 1, 1)
+    if rough:
+        d.data("ROUGH", 1, 1)
+
+
+def _write_steps(d: Deck, problem: Any, steps: list[StepSpec], dialect: str) -> None:
+    """One ``*STEP`` per :class:`StepSpec`: face loads, gravity, printed output."""
+    t_prev = 0.0
+    for k, step in enumerate(steps):
+        period = 1.0
+        d.comment(f"step {k + 1}: {step.description or step.name} "
+                  f"(granucol load parameter t from {t_prev:g} to {step.t_end:g})")
+        if dialect == "abaqus":
+            d.keyword("STEP", name=step.name, inc=step.max_increments, nlgeom="NO")
+        else:
+            d.keyword("STEP", inc=step.max_increments)
+        d.keyword("STATIC")
+        d.data(period / step.increments, period, period * 1e-5, period / step.increments)
+        _face_loads(d, problem, step.t_end, first=(k == 0))
+        if problem.body_force:
+            ramp = problem.ramp_body_force
+            if ramp or k == 0:
+                value = (step.t_end if ramp else 1.0) * STANDARD_GRAVITY
+                d.keyword("DLOAD", amplitude=None if ramp else "HOLD")
+                d.data("COLUMN", "GRAV", value, 0.0, -1.0, 0.0)
+        _outputs(d, dialect, problem.wall is not None)
+        d.keyword("END STEP")
+        t_prev = step.t_end
+
+
+def support_corners(problem: Any) -> np.ndarray:
+    """Wall corner nodes held axially by a support (a face that holds u_z and does not move).
+
+    granucol gives them no friction (a stuck node's friction is indeterminate
+    and goes to the support); the deck holds their u_r, so they carry no
+    contact force. Corners of a moving platen slide on the wall with Coulomb
+    friction in granucol and stay in contact in the deck (their u_r free even
+    on a rough face: the wall holds it).
+    """
+    if problem.wall is None:
+        return np.zeros(0, dtype=np.int64)
+    mesh = problem.mesh
+    out = [int(nodes[-1]) for face, nodes in ((problem.top, mesh.top_nodes),
+                                              (problem.bottom, mesh.bottom_nodes))
+           if face.holds_uz and float(face.displacement) == 0.0]
+    return np.array(sorted(set(out)), dtype=np.int64)
+
+
+def _face_loads(d: Deck, problem: Any, t: float, first: bool) -> None:
+    """Pressures and platen displacements of both faces at granucol's load parameter ``t``."""
+    for face, nset, elset, label, sign in (
+        (problem.top, "TOP", "TOP_ELEMENTS", "P3", -1.0),
+        (problem.bottom, "BOTTOM", "BOTTOM_ELEMENTS", "P1", +1.0),
+    ):
+        if not (face.ramp or first):
+            continue  # a held load stays as the first step set it
+        amp = None if face.ramp else "HOLD"
+        scale = t if face.ramp else 1.0
+        if face.holds_uz:
+            d.keyword("BOUNDARY", amplitude=amp)
+            # a platen moves into the column: down (-y) on top, up (+y) at the bottom
+            d.data(nset, 2, 2, sign * scale * float(face.displacement))
+        elif face.pressure:
+            d.keyword("DLOAD", amplitude=amp)
+            d.data(elset, label, scale * face.pressure)
+
+
+def _outputs(d: Deck, dialect: str, has_wall: bool) -> None:
+    """Printed (.dat) results the verification reads, and field output for viewers."""
+    for nset in ("TOP", "BOTTOM"):
+        d.keyword("NODE PRINT", nset=nset, totals="YES")
+        d.data("RF")
+    d.keyword("NODE PRINT", nset="WALL")
+    d.data("U")
+    if has_wall and dialect == "calculix":
+        d.keyword("NODE PRINT", nset="TUBE_INNER", totals="YES")
+        d.data("RF")
+    d.keyword("EL PRINT", elset="COLUMN")
+    d.data("S")
+    if dialect == "calculix":
+        d.keyword("NODE FILE")
+        d.data("U", "RF")
+        d.keyword("EL FILE")
+        d.data("S")
+    else:
+        d.keyword("OUTPUT", field=True, variable="PRESELECT")
+        if has_wall:
+            d.keyword("CONTACT PRINT")
+            d.data("CSTRESS")

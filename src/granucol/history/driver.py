@@ -1,0 +1,182 @@
+"""The stages of a load history before the push: fill, preload, release and the far end.
+
+Each stage is a sequence of converged increments from the state of the stage before
+(:mod:`granucol.history.stages`); :func:`run_history` chains them on the mesh, material and
+exact Coulomb wall of the mobilization test (thesis 6.3.2b). What each stage does is told
+in :mod:`granucol.history.fem`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from granucol.errors import ConvergenceError
+from granucol.history.stages import (
+    Increment,
+    StageResult,
+    StageSystem,
+    face_reactions,
+    run_stage,
+)
+
+__all__ = ["HistoryRun", "detached", "history_given", "run_history"]
+
+
+def history_given(case) -> bool:
+    """True when the case states a history (a preload, or a free bottom)."""
+    return case.history.preload > 0 or case.history.bottom == "free"
+
+
+@dataclass
+class HistoryRun:
+    """The stages before the push, and what the push needs to continue."""
+
+    case: Any
+    mesh: Any
+    material: Any
+    wall: Any
+    stages: list[StageResult] = field(default_factory=list)
+    top_after: float = 0.0  # the top stress left for the test (MPa)
+    bottom_after: float | None = None  # the far-end bottom stress in the test (None: held)
+    on_step: Callable[[Increment], None] | None = None
+
+    @property
+    def held(self) -> bool:
+        return all(s.held for s in self.stages)
+
+    @property
+    def state(self):
+        return self.stages[-1].state
+
+    def problem(self, top, bottom, body_ramp: bool):
+        from granucol.fem import Problem
+
+        return Problem(mesh=self.mesh, material=self.material, wall=self.wall, top=top,
+                       bottom=bottom, body_force=self.case.material.unit_weight,
+                       ramp_body_force=body_ramp)
+
+    def system(self, top, bottom, body_ramp: bool = False, extra=None,
+               offset=None) -> StageSystem:
+        """The stage system of a top and bottom face (the weight constant unless ramped)."""
+        c = self.case
+        area = math.pi * c.column.radius**2
+        scale = 1e-6 * area * max(c.history.preload, c.loading.support,
+                                  c.material.unit_weight * c.column.length, 1e-6 * c.material.E)
+        return StageSystem(self.problem(top, bottom, body_ramp), extra=extra, offset=offset,
+                           force_scale=scale)
+
+    def offset_of(self, nodes: np.ndarray) -> np.ndarray:
+        """The current axial displacements of ``nodes`` (a platen put on where they are)."""
+        offset = np.zeros(self.mesh.n_dofs)
+        if self.stages:
+            offset[2 * nodes + 1] = self.state.u[2 * nodes + 1]
+        return offset
+
+    def go(self, name: str, system: StageSystem, fail_is_answer: bool = False) -> bool:
+        """Run one stage from the last state; a failure is an error unless it is an answer."""
+        state = self.stages[-1].state if self.stages else system.initial_state()
+        result = run_stage(name, system, state, on_step=self.on_step)
+        self.stages.append(result)
+        if not result.held and not fail_is_answer:
+            raise ConvergenceError(f"history stage '{name}' did not converge: {result.message}")
+        return result.held
+
+    def bottom_reactions(self) -> np.ndarray | None:
+        """The nodal reactions of the bottom face after the last stage (None before any)."""
+        if not self.stages:
+            return None
+        last = self.stages[-1]
+        return face_reactions(last.system, last.state, self.mesh.bottom_nodes)
+
+
+def run_history(case, contact: str = "exact",
+                on_step: Callable[[Increment], None] | None = None) -> HistoryRun:
+    """Fill, preload, release and the far-end stage of the case (:mod:`granucol.history.fem`)."""
+    from granucol.fem import WallContact
+    from granucol.fem.problems import material_of, mesh_from_case
+    from granucol.mobilization.fem_result import MOBILIZATION_MESH
+
+    mesh = mesh_from_case(case, case.column.length, MOBILIZATION_MESH)
+    run = HistoryRun(case, mesh, material_of(case),
+                     WallContact(mu=case.wall.mu, method=contact), on_step=on_step)
+    top_now = _load_stages(run)
+    _far_end_stage(run, top_now)
+    return run
+
+
+def _load_stages(run: HistoryRun) -> float:
+    """Fill, preload and release (those the case asks for); returns the top stress left."""
+    from granucol.fem import Face
+
+    h = run.case.history
+    p, p_rel = h.preload, (1.0 - h.release) * h.preload
+    support = Face.support()
+    top_now = 0.0
+    if run.case.material.unit_weight > 0:
+        run.go("fill", run.system(Face.free(), support, body_ramp=True))
+    if p > 0:
+        run.go("preload", run.system(Face.traction(p), support))
+        top_now = p
+        if h.release > 0:
+            system = run.system(Face.traction(p_rel, ramp=False), support)
+            system.extra = (p - p_rel) * system.f_top
+            run.go("release", system)
+            top_now = p_rel
+    return top_now
+
+
+def _far_end_stage(run: HistoryRun, top_now: float) -> None:
+    """The far end set for the test: a free bottom, or the support model of the direction."""
+    from granucol.fem import Face
+
+    case, mesh = run.case, run.mesh
+    if case.history.bottom == "free" and run.stages and detached(run, top_now):
+        # nothing touches the wall and nothing loads the column: taking the (unloaded)
+        # support away changes nothing, and the column has a rigid axial mode (a solve
+        # would be singular); the push needs no force
+        last = run.stages[-1]
+        end = dataclasses.replace(last.end, stage="free", iterations=0)
+        run.stages.append(StageResult("free", [end], state=last.state, system=last.system,
+                                      last_step=last.last_step))
+        run.top_after, run.bottom_after = top_now, 0.0
+    elif case.history.bottom == "free":
+        # the bottom support's reactions become forces ramped to zero; the top keeps the
+        # stress left on it: the column hangs on its wall stresses (or falls out)
+        run.go("free", run.system(Face.traction(top_now, ramp=False), Face.free(),
+                                  extra=run.bottom_reactions()), fail_is_answer=True)
+        run.top_after, run.bottom_after = top_now, 0.0
+    elif case.loading.direction == "down":
+        # the support model after a history: the top platen put on where the top is (it
+        # holds the column, as in the thesis's test), the bottom reactions ramped to the
+        # uniform support stress
+        s = case.loading.support
+        run.go("support", run.system(Face.platen(0.0), Face.traction(s) if s > 0 else Face.free(),
+                                     extra=run.bottom_reactions(),
+                                     offset=run.offset_of(mesh.top_nodes)),
+               fail_is_answer=True)
+        run.top_after, run.bottom_after = top_now, s
+    else:
+        # up with the support model: the top stress set to the weight on top of Fig 4.14,
+        # the bottom support staying until the bottom platen takes over
+        s = case.loading.support
+        system = run.system(Face.traction(s), Face.support())
+        system.extra = top_now * system.f_top if top_now else None
+        run.go("support", system, fail_is_answer=True)
+        run.top_after, run.bottom_after = s, None
+
+
+def detached(run: HistoryRun, top_stress: float) -> bool:
+    """No wall pressure anywhere, no weight and no stress on the top: nothing holds or
+    loads the column (it may keep self-equilibrated stresses inside)."""
+    c = run.case
+    if c.material.unit_weight > 0 or top_stress or not run.stages:
+        return False
+    area = math.pi * c.column.radius**2
+    scale = 1e-12 * area * max(c.history.preload, c.loading.support, 1e-6 * c.material.E)
+    return float(np.max(np.abs(run.state.lam_n), initial=0.0)) <= scale

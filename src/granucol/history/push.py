@@ -1,0 +1,177 @@
+"""The push after a load history: a platen on the loaded end, driven to rigid sliding.
+
+The platen is put on the loaded end where it is after the history (``down``: the top,
+``up``: the bottom). The onset of rigid sliding is bracketed by growing increments and
+located by bisection on the platen displacement, as in
+:func:`granucol.mobilization.fem_mobilization`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from granucol.errors import ConvergenceError
+from granucol.history.driver import HistoryRun, detached
+from granucol.history.stages import Increment, record, stage_start
+from granucol.mobilization.fem_result import RIGID_RATIO
+from granucol.mobilization.janssen import janssen_estimate
+
+__all__ = ["PUSH_STAGE", "Onset", "Push", "onset_scale", "push_to_onset", "slides_at_once",
+           "stress_free_and_unheld"]
+
+PUSH_STAGE = "push"
+
+
+class Push:
+    """The platen on the loaded end, started where that end is after the history."""
+
+    def __init__(self, run: HistoryRun, rough_platen: bool):
+        from granucol.fem import Face
+
+        self.run = run
+        self.direction = run.case.loading.direction
+        platen = Face.platen(1.0, rough=rough_platen)  # t = loaded-end displacement (mm)
+        if self.direction == "down":
+            bottom = (Face.traction(run.bottom_after, ramp=False) if run.bottom_after
+                      else Face.free())
+            top, nodes = platen, run.mesh.top_nodes
+        else:
+            top = Face.traction(run.top_after, ramp=False) if run.top_after else Face.free()
+            bottom, nodes = platen, run.mesh.bottom_nodes
+        offset = run.offset_of(nodes)
+        if rough_platen:
+            offset[2 * nodes] = run.state.u[2 * nodes]
+        self.system = run.system(top, bottom, offset=offset)
+        self.problem = self.system.problem
+        self.start = stage_start(run.state, self.system)
+
+    def record(self, step) -> Increment:
+        return record(PUSH_STAGE, self.system, step)
+
+    def loaded(self, inc: Increment) -> float:
+        return inc.top_force if self.direction == "down" else inc.bottom_force
+
+    def velocity_ratio(self, before: Increment, after: Increment) -> float:
+        d_top = after.top_displacement - before.top_displacement
+        d_bot = after.bottom_displacement - before.bottom_displacement
+        loaded, far = (d_top, d_bot) if self.direction == "down" else (d_bot, d_top)
+        return far / loaded if loaded != 0 else 0.0
+
+    def advance(self, state, t_end: float, dt: float | None = None, min_fraction: float = 1e-4):
+        from granucol.fem import LoadPath, iter_solve
+
+        span = t_end - state.t
+        path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
+                        dt_max=dt or span, easy_iterations=25, growth=2.0)
+        return list(iter_solve(self.problem, path, start=state, system=self.system))
+
+    def start_step(self):
+        """The history's last state as a step of the push (t = 0)."""
+        from granucol.fem import StepResult
+
+        st = self.start
+        g = self.system.evaluate(st.u, st, 0.0, "none").g
+        reactions = self.system.reactions(g, st, 0.0)
+        return StepResult(step=st.step, t=0.0, dt=0.0, state=st, iterations=0, residuals=[],
+                          reactions=reactions, force_balance_error=reactions["force_balance_error"])
+
+
+@dataclass
+class Onset:
+    """Where the push slides: the step, its record and how it was found."""
+
+    push: Push
+    step: Any  # granucol.fem.StepResult at the onset
+    record: Increment
+    steps: list[Increment]  # the increments of the push up to the bracket
+    bracket: tuple[float, float]  # platen displacements (mm) around the onset
+    rigid_ratio: float  # far-end / loaded-end velocity just after the onset
+    newton_iterations: int
+
+
+def push_to_onset(run: HistoryRun, rough_platen: bool, tolerance: float, d_guess: float,
+                  on_step=None) -> Onset:
+    """Drive the platen to the onset of rigid sliding (bracket, then bisection)."""
+    push = Push(run, rough_platen)
+    steps, bracket, newton = _bracket(push, d_guess, on_step)
+    (lo_step, _), (hi_step, hi_inc) = bracket
+    a, b = lo_step.t, hi_step.t
+    floor = tolerance * b  # an onset at the start (a column that slides at once) ends here
+    best = (hi_step, hi_inc)
+    lo_state = lo_step.state
+    while (b - a) > tolerance * b and b > floor:
+        mid = 0.5 * (a + b)
+        reached = push.advance(lo_state, mid)[-1]
+        probe = push.advance(reached.state, mid + tolerance * b)[-1]
+        r_mid, r_probe = push.record(reached), push.record(probe)
+        newton += reached.iterations + probe.iterations
+        if push.velocity_ratio(r_mid, r_probe) >= RIGID_RATIO:
+            b, best = mid, (reached, r_mid)
+        else:
+            a, lo_state = mid, reached.state
+    onset_step, onset = best
+    after = push.advance(onset_step.state, onset_step.t + tolerance * max(b, floor))[-1]
+    rigid = push.velocity_ratio(onset, push.record(after))
+    return Onset(push, onset_step, onset, steps, (a, b), rigid, newton + after.iterations)
+
+
+def _bracket(push: Push, d_guess: float, on_step):
+    """Growing platen increments until the far end moves with the loaded end.
+
+    Returns the increments, the (step, record) pairs before and after the onset, and the
+    Newton iterations spent.
+    """
+    length = push.run.case.column.length
+    first = push.start_step()
+    trail = [(first, push.record(first))]
+    steps: list[Increment] = [trail[0][1]]
+    newton = 0
+    dt = d_guess / 10
+    while trail[-1][0].t < 0.5 * length:
+        try:
+            new = push.advance(trail[-1][0].state, trail[-1][0].t + dt, dt)
+        except ConvergenceError as exc:
+            raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
+        for s in new:
+            inc = push.record(s)
+            trail.append((s, inc))
+            steps.append(inc)
+            newton += s.iterations
+            if on_step is not None:
+                on_step(inc)
+        if push.velocity_ratio(trail[-2][1], trail[-1][1]) >= RIGID_RATIO:
+            return steps, (trail[-2], trail[-1]), newton
+        dt = min(dt * 1.5, 4 * d_guess)
+    raise ConvergenceError("the column did not slide within a displacement of L / 2")
+
+
+def slides_at_once(run: HistoryRun, rough_platen: bool) -> Onset:
+    """The onset of a column with nothing in it and nothing on its far end: at the start.
+
+    A rigid translation is an equilibrium at zero force (no wall pressure, no friction).
+    """
+    push = Push(run, rough_platen)
+    onset_step = push.start_step()
+    onset = push.record(onset_step)
+    onset.top_force = onset.bottom_force = 0.0  # round-off of a stress-free column
+    return Onset(push, onset_step, onset, [onset], (0.0, 0.0), 1.0, 0)
+
+
+def stress_free_and_unheld(case, run: HistoryRun) -> bool:
+    """Detached (:func:`~granucol.history.driver.detached`) with nothing on the far end: it
+    slides at zero force."""
+    far = run.bottom_after if case.loading.direction == "down" else run.top_after
+    loaded = run.top_after if case.loading.direction == "down" else 0.0
+    return not far and detached(run, loaded)
+
+
+def onset_scale(case, run: HistoryRun) -> float:
+    """A stress scale of the onset for the first push increments (MPa)."""
+    locked = run.stages[-1].end.wall_normal_force if run.stages[-1].end else 0.0
+    area = math.pi * case.column.radius**2
+    scale = max(case.wall.mu * locked / area, case.history.preload, run.top_after, 1e-6)
+    if run.bottom_after:
+        scale = max(scale, janssen_estimate(case))
+    return scale

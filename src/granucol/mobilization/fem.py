@@ -1,0 +1,302 @@
+"""The finite-element mobilization test of a case (thesis 6.3.2b, Figs 6.16-6.19).
+
+A column R x L on the frictional tube wall carries the support stress at the far end and
+is pushed at the loaded end until it slides. Two ways to find the onset:
+
+- displacement control: a rigid platen drives the loaded end; growing increments bracket
+  the onset of rigid sliding (:func:`_bracket_sliding`), a bisection on the platen
+  displacement locates it (:func:`_bisect_sliding`);
+- force control (the thesis's procedure): the loaded-end stress is raised until no
+  equilibrium exists (:func:`_bracket_equilibrium`), a bisection on that stress locates the
+  last stress with a converged solution (:func:`_bisect_equilibrium`).
+
+A case with a load history (a preload, a free bottom) goes to :mod:`granucol.history`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from granucol.errors import ConvergenceError, InputError
+from granucol.mobilization.fem_result import (
+    MOBILIZATION_MESH,
+    RIGID_RATIO,
+    FemMobilization,
+    FemStep,
+)
+from granucol.mobilization.janssen import janssen_estimate
+
+__all__ = ["MOBILIZATION_MESH", "RIGID_RATIO", "FemMobilization", "FemStep", "MobilizationRun",
+           "fem_mobilization"]
+
+
+class MobilizationRun:
+    """Builds the FE mobilization problem of a case and drives it (thesis 6.3.2b)."""
+
+    def __init__(self, case, control: str, contact: str, rough_platen: bool):
+        from granucol.fem import Face, Problem, System, WallContact
+        from granucol.fem.problems import material_of, mesh_from_case
+
+        if control not in ("displacement", "force"):
+            raise InputError(f"must be 'displacement' or 'force', got {control!r}",
+                             field="control")
+        if contact not in ("exact", "penalty"):
+            raise InputError(f"must be 'exact' or 'penalty', got {contact!r}", field="contact")
+        self.case, self.control = case, control
+        self.direction = case.loading.direction
+        self.mesh = mesh_from_case(case, case.column.length, MOBILIZATION_MESH)
+        self.material = material_of(case)  # zero apex tangents: the solver's tangent floor
+        support = case.loading.support
+        hold = Face.traction(support, ramp=False)
+        if control == "displacement":
+            push = Face.platen(1.0, rough=rough_platen)  # t = loaded-end displacement (mm)
+        else:
+            push = Face.traction(1.0, rough=rough_platen)  # t = loaded-end stress (MPa)
+        top, bottom = (push, hold) if self.direction == "down" else (hold, push)
+        self.problem = Problem(mesh=self.mesh, material=self.material,
+                               wall=WallContact(mu=case.wall.mu, method=contact),
+                               top=top, bottom=bottom, body_force=case.material.unit_weight,
+                               ramp_body_force=False)
+        self.system = System(self.problem)
+        self.area = math.pi * case.column.radius**2
+
+    def record(self, step) -> FemStep:
+        from granucol.fem import SLIP
+
+        sys_ = self.system
+        u = step.state.u
+        top_u = float(np.mean(u[2 * sys_.top_nodes + 1]))
+        bot_u = float(np.mean(u[2 * sys_.bottom_nodes + 1]))
+        status = step.state.status[sys_.tangent_free]
+        slip = float(np.mean(status == SLIP)) if status.size else 0.0
+        r = step.reactions
+        loaded = r["top"] if self.direction == "down" else r["bottom"]
+        return FemStep(step.t, loaded, r["top"], r["bottom"], top_u, bot_u, slip,
+                       step.iterations, step.force_balance_error)
+
+    def velocity_ratio(self, before: FemStep, after: FemStep) -> float:
+        d_top = after.top_displacement - before.top_displacement
+        d_bot = after.bottom_displacement - before.bottom_displacement
+        loaded, far = (d_top, d_bot) if self.direction == "down" else (d_bot, d_top)
+        return far / loaded if loaded != 0 else 0.0
+
+    def advance(self, state, t_end: float, dt: float | None = None,
+                min_fraction: float = 1e-4):
+        """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError).
+
+        ``min_fraction`` of the span is the smallest increment before giving up
+        (bisection probes use a large one: a failure there is an answer).
+        """
+        from granucol.fem import LoadPath, iter_solve
+
+        span = t_end - state.t
+        # plastic steps with a changing contact set take 10-20 Newton iterations; grow the
+        # increment after any step that converged without a cut-back
+        path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
+                        dt_max=dt or span, easy_iterations=25, growth=2.0)
+        return list(iter_solve(self.problem, path, start=state, system=self.system))
+
+
+@dataclass
+class Trace:
+    """The steps a run reports and the Newton iterations it spent (bisection included)."""
+
+    on_step: Callable[[FemStep], None] | None = None
+    steps: list[FemStep] = field(default_factory=list)
+    newton: int = 0
+
+    def emit(self, run: MobilizationRun, step) -> FemStep:
+        """Record a step of the loading (not of a bisection probe) and report it."""
+        rec = run.record(step)
+        self.newton += step.iterations
+        if self.on_step is not None:
+            self.on_step(rec)
+        self.steps.append(rec)
+        return rec
+
+
+@dataclass
+class Onset:
+    """Where the column slides: the state, its record (displacement control) and bracket."""
+
+    state: Any  # granucol.fem.SolverState
+    record: FemStep | None
+    bracket: tuple[float, float]
+    rigid_ratio: float
+
+
+def fem_mobilization(
+    case,
+    control: str = "displacement",
+    contact: str = "exact",
+    rough_platen: bool = False,
+    tolerance: float = 1e-4,
+    on_step=None,
+) -> FemMobilization:
+    """The FE mobilization test of Figs 6.16-6.17 for a case.
+
+    A column R x L on the frictional tube wall (exact Coulomb contact by
+    default) carries the constant support stress at the far end and is pushed
+    at the loaded end (``down``: top, Fig 6.16; ``up``: bottom with the
+    support as a weight on top, Fig 4.14, the unit weight switched on).
+
+    ``control = "displacement"``: a rigid platen drives the loaded end; the
+    column is mobilized when it moves as a rigid body, the far end as fast as
+    the loaded end (velocity ratio >= 0.995 over a probe increment). The
+    onset is bracketed by the adaptive loading and located by bisection on
+    the platen displacement to ``tolerance`` (relative); F_mob is the loaded
+    end reaction there. ``control = "force"``: the thesis's procedure, the
+    loaded-end stress is raised until no equilibrium exists, bracketed by
+    bisection between the last stress with and the first without a
+    converged solution. Both give the same force (tests).
+    """
+    start_time = time.perf_counter()
+    if not 0 < tolerance < 0.1:
+        raise InputError(f"must lie in (0, 0.1), got {tolerance:g}", field="tolerance")
+    from granucol.history import fem as history_fem
+
+    if history_fem.history_given(case):  # a preload or a free bottom: granucol.history
+        return history_fem.history_mobilization(case, control, contact, rough_platen,
+                                                tolerance, on_step)
+    run = MobilizationRun(case, control, contact, rough_platen)
+    sigma_j = janssen_estimate(case)
+    trace = Trace(on_step)
+    state = run.system.initial_state()
+    if control == "displacement":
+        E, nu = case.material.E, case.material.nu
+        M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+        # first increments of about a tenth of the elastic estimate of the onset displacement
+        lo, hi = _bracket_sliding(run, trace, state, sigma_j * case.column.length / M)
+        onset = _bisect_sliding(run, trace, lo, hi, tolerance)
+    else:
+        good, a, b = _bracket_equilibrium(run, trace, state, sigma_j)
+        onset = _bisect_equilibrium(run, trace, good, a, b, tolerance)
+    return _result(run, trace, onset, time.perf_counter() - start_time)
+
+
+def _bracket_sliding(run: MobilizationRun, trace: Trace, state, d_guess: float):
+    """Displacement control: grow the platen increments until the far end moves as fast as
+    the loaded end. Returns the (state, record) pairs on either side of the onset."""
+    dt = d_guess / 10
+    history = [(state, None)]
+    t = 0.0
+    while t < 0.5 * run.case.column.length:
+        try:
+            new_steps = run.advance(history[-1][0], t + dt, dt)
+        except ConvergenceError as exc:
+            raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
+        for s in new_steps:
+            history.append((s.state, trace.emit(run, s)))
+        t = history[-1][0].t
+        if len(history) >= 3 and history[-2][1] is not None:
+            if run.velocity_ratio(history[-2][1], history[-1][1]) >= RIGID_RATIO:
+                return history[-3], history[-2]
+        dt = min(dt * 1.5, 4 * d_guess)
+    raise ConvergenceError("the column did not slide within a displacement of L / 2")
+
+
+def _bisect_sliding(run: MobilizationRun, trace: Trace, lo, hi, tolerance: float) -> Onset:
+    """Displacement control: bisect the platen displacement between a state that deforms
+    and one that slides, each judged by the velocity ratio over a probe increment."""
+    lo_state = lo[0]
+    a, b = lo_state.t, hi[0].t
+    probe = tolerance * b
+    best = hi
+    while (b - a) > tolerance * b:
+        mid = 0.5 * (a + b)
+        reached = run.advance(lo_state, mid)[-1]
+        probe_step = run.advance(reached.state, mid + probe)[-1]
+        r_mid, r_probe = run.record(reached), run.record(probe_step)
+        trace.newton += reached.iterations + probe_step.iterations
+        if run.velocity_ratio(r_mid, r_probe) >= RIGID_RATIO:
+            b, best = mid, (reached.state, r_mid)
+        else:
+            a, lo_state = mid, reached.state
+    onset_state, onset = best
+    after = run.advance(onset_state, onset_state.t + probe)[-1]
+    return Onset(onset_state, onset, (a, b), run.velocity_ratio(onset, run.record(after)))
+
+
+def _bracket_equilibrium(run: MobilizationRun, trace: Trace, state, sigma_j: float):
+    """Force control: from the balanced state (loaded-end stress = support stress -/+ weight
+    stress, no wall friction needed) raise the loaded-end stress until no equilibrium exists.
+
+    Returns the last converged state, its stress and the first stress without a solution.
+    """
+    case = run.case
+    weight_stress = case.material.unit_weight * case.column.length
+    t0 = (max(case.loading.support - weight_stress, 0.0) if run.direction == "down"
+          else case.loading.support + weight_stress)
+    good = state
+    good.t = t0
+    a = t0
+    dt = max(sigma_j - t0, sigma_j) / 10
+    while True:
+        target = good.t + dt
+        try:
+            new_steps = run.advance(good, target, dt)
+        except ConvergenceError:
+            return good, a, target
+        for s in new_steps:
+            trace.emit(run, s)
+            good = s.state
+        a = good.t
+        dt *= 1.5
+        if a > 1e3 * sigma_j:
+            raise ConvergenceError("no loss of equilibrium found (force control)")
+
+
+def _bisect_equilibrium(run: MobilizationRun, trace: Trace, good, a: float, b: float,
+                        tolerance: float) -> Onset:
+    """Force control: bisect the loaded-end stress between the last stress with and the
+    first without a converged solution (a failed probe is an answer, not an error)."""
+    while (b - a) > tolerance * b:
+        mid = 0.5 * (a + b)
+        try:
+            reached = run.advance(good, mid, min_fraction=0.25)
+        except ConvergenceError:
+            b = mid
+            continue
+        good, a = reached[-1].state, mid
+        trace.newton += sum(s.iterations for s in reached)
+    return Onset(good, None, (a, b), float("nan"))
+
+
+def _result(run: MobilizationRun, trace: Trace, onset: Onset, seconds: float
+            ) -> FemMobilization:
+    """The onset state as a result: reactions, wall profile and loaded-face stresses."""
+    from granucol.fem import StepResult
+    from granucol.fem.results import face_section, wall_profile
+
+    state = onset.state
+    ev_g = run.system.evaluate(state.u, state, state.t, "none").g
+    reactions = run.system.reactions(ev_g, state, state.t)
+    step_at = StepResult(step=state.step, t=state.t, dt=0.0, state=state, iterations=0,
+                         residuals=[], reactions=reactions,
+                         force_balance_error=reactions["force_balance_error"])
+    rec = run.record(step_at)
+    if onset.record is None:  # force control: the bisection's last state ends the curve
+        trace.steps.append(rec)
+    loaded_end = "top" if run.direction == "down" else "bottom"
+    wall = wall_profile(run.system, step_at)
+    loaded = face_section(run.system, state.stress, loaded_end)
+    case = run.case
+    return FemMobilization(
+        control=run.control, direction=run.direction, sigma_load=rec.loaded_force / run.area,
+        force=rec.loaded_force, support=case.loading.support, length=case.column.length,
+        radius=case.column.radius, force_balance_error=reactions["force_balance_error"],
+        onset=state.t, bracket=onset.bracket, rigid_ratio=onset.rigid_ratio,
+        steps=trace.steps,
+        wall={k: wall[k] for k in ("z", "sigma_r", "tau", "status", "slip", "u_z",
+                                    "normal_force", "friction_force")},
+        loading_surface={"r": loaded["r"], "sigma_z": loaded["sigma_z"]},
+        newton_iterations=trace.newton, seconds=seconds,
+        material=getattr(run.material, "name", type(run.material).__name__),
+        mesh=(run.mesh.nr, run.mesh.nz),
+        loaded_corner_friction=reactions[f"{loaded_end}_corner_friction"])

@@ -1,0 +1,87 @@
+"""The Janssen route to the mobilization force (thesis eq 6.7 generalized, Figs 6.20-6.21).
+
+The slice model itself, with weight and both directions, lives in :mod:`granucol.janssen`;
+this module puts it in the terms of a :class:`granucol.cases.Case`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from granucol import janssen
+from granucol.errors import InputError
+
+__all__ = ["janssen_curves", "janssen_estimate", "janssen_mobilization"]
+
+
+def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict:
+    """Janssen mobilization of a case as a JSON-ready dict (MPa, N, mm), optional bounds."""
+    column = janssen.column_from_case(c)
+    length = c.column.length
+    sigma_load = column.mobilization_stress(c.loading.support, length, c.loading.direction)
+    result = {
+        "method": "janssen",
+        "sigma_load": sigma_load,
+        "force": sigma_load * column.area,
+        "support": c.loading.support,
+        "length": length,
+        "direction": c.loading.direction,
+        "K": column.K,
+        "mu": c.wall.mu,
+        "radius": c.column.radius,
+        "unit_weight": c.material.unit_weight,
+        "units": {"stress": "MPa", "force": "N", "length": "mm"},
+    }
+    if mu_range or k_range or phi_range:
+        if phi_range and not isinstance(c.janssen.K, str):
+            raise InputError("a phi range needs a phi-based K rule in janssen.K",
+                             field="phi_range")
+        bounds = janssen.mobilization_bounds(
+            c.loading.support, c.material.unit_weight, c.column.radius, length,
+            mu_range=mu_range or (c.wall.mu, c.wall.mu),
+            K_range=None if phi_range else (k_range or (column.K, column.K)),
+            phi_range_rad=tuple(math.radians(p) for p in phi_range) if phi_range else None,
+            K_rule=c.janssen.K if isinstance(c.janssen.K, str) else None,
+            nu=c.material.nu, direction=c.loading.direction,
+        )
+        result["bounds"] = {
+            "sigma_load_min": bounds.min, "sigma_load_max": bounds.max,
+            "force_min": bounds.min * column.area, "force_max": bounds.max * column.area,
+            "at_min": bounds.at_min, "at_max": bounds.at_max,
+        }
+    return result
+
+
+def janssen_curves(case, supports=None, lengths=None):
+    """Janssen lines of Figs 6.20 (against the support stress) and 6.21 (against L).
+
+    Defaults: 13 supports up to 1.2 times the case's (at least 0.012 MPa) and 46 lengths up to
+    225 mm (or the case's length). Returns (supports, sigma_load, lengths, sigma_load).
+    """
+    column = janssen.column_from_case(case)
+    direction = case.loading.direction
+    supports = (np.linspace(0.0, max(0.012, 1.2 * case.loading.support), 13)
+                if supports is None else np.asarray(supports, dtype=float))
+    lengths = (np.linspace(0.0, max(225.0, case.column.length), 46)
+               if lengths is None else np.asarray(lengths, dtype=float))
+    vs_support = np.array([column.mobilization_stress(s, case.column.length, direction)
+                           for s in supports])
+    vs_length = np.array([column.mobilization_stress(case.loading.support, x, direction)
+                          for x in lengths])
+    return supports, vs_support, lengths, vs_length
+
+
+def janssen_estimate(case) -> float:
+    """Janssen's mobilization stress of the case as a scale of the FE onset (MPa, >= 1e-6).
+
+    Where the closed form has no value (an overflowing exponent) the support stress stands in.
+    """
+    column = janssen.column_from_case(case)
+    try:
+        value = column.mobilization_stress(case.loading.support, case.column.length,
+                                           case.loading.direction)
+    except InputError:
+        value = case.loading.support
+    return max(value, case.loading.support, 1e-6)

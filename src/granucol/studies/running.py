@@ -1,0 +1,120 @@
+"""Running a study: every sample evaluated once, resumed from the store, inline or on Dask."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from granucol.cases import Case, validate_case
+from granucol.errors import ConvergenceError, InputError
+from granucol.studies import executors
+from granucol.studies.methods import check_method, method_function
+from granucol.studies.results import StudyResult
+from granucol.studies.samples import Sample
+from granucol.studies.store import check_store, read_record, write_record
+
+EXECUTORS = ("auto", "inline", "dask")
+
+
+def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str, Any],
+                    seed: int) -> dict[str, Any]:
+    """Pure function of its inputs: the outputs of ``method`` on the overridden case.
+
+    ``seed`` is recorded with the sample (and is part of its resume key); the
+    analyses themselves are deterministic. An input that the analysis rejects
+    (e.g. a sampled nu >= 0.5) or a calculation that does not converge is
+    recorded as a failed sample with its message instead of stopping the study.
+    """
+    function = method_function(method)  # an unknown method is the caller's error, raised
+    try:
+        case = validate_case(base).with_overrides(dict(overrides))
+        outputs = function(case)
+        return {"ok": True, "outputs": {k: float(v) for k, v in outputs.items()}}
+    except InputError as exc:
+        return {"ok": False, "error": str(exc)}
+    except ConvergenceError as exc:  # one sample that does not converge must not end a study
+        return {"ok": False, "error": f"no convergence: {exc}"}
+
+
+def _stored(store: Path, keys: list[str], method: str, samples: Sequence[Sample],
+            on_warning: Callable[[str], None] | None) -> list[dict[str, Any] | None]:
+    results: list[dict[str, Any] | None] = [None] * len(samples)
+    for i, key in enumerate(keys):
+        path = store / f"{key}.json"
+        if not (path.exists() or path.is_symlink()):
+            continue
+        results[i], problem = read_record(path, method, samples[i])
+        if problem is not None and on_warning is not None:
+            on_warning(f"stored sample {samples[i].index} ({path}) is damaged "
+                       f"({problem}): recomputed")
+    return results
+
+
+def run_study(
+    kind: str,
+    method: str,
+    case: Case,
+    samples: Sequence[Sample],
+    *,
+    store: str | Path | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+    seed: int = 0,
+    extra: Mapping[str, Any] | None = None,
+    fresh: bool = False,
+    on_warning: Callable[[str], None] | None = None,
+    executor: str = "auto",
+) -> StudyResult:
+    """Evaluate every sample, resuming from ``store`` and computing only what is missing.
+
+    ``scheduler``: None -> this process and, when it pays, an in-process LocalCluster
+    with ``workers`` processes (default: the machine's cores); ``"inline"`` ->
+    sequentially in this process; otherwise the address of an existing Dask scheduler.
+    ``executor`` (with no address): ``"auto"`` decides as described in
+    :mod:`granucol.studies.executors`, ``"inline"`` or ``"dask"`` force one; the result's
+    ``executor`` says where the samples ran. ``fresh``: ignore the stored samples and
+    recompute (and overwrite) every one. A stored record that cannot be read back as this
+    sample's result (truncated, garbage, another sample's) is recomputed; ``on_warning``
+    is told why.
+    """
+    check_method(method)  # an unknown method, or one that cannot run here: before any sample
+    if executor not in EXECUTORS:
+        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
+                         field="executor")
+    base = case.model_dump()
+    store_dir = check_store(store)
+    keys = [s.key(method, base) for s in samples]
+    results = ([None] * len(samples) if store_dir is None or fresh
+               else _stored(store_dir, keys, method, samples, on_warning))
+    todo = [i for i, r in enumerate(results) if r is None]
+    done = len(samples) - len(todo)
+    if on_progress:
+        on_progress(done, len(samples))
+    def record(i: int, result: dict[str, Any]) -> None:
+        nonlocal done
+        if store_dir is not None:
+            write_record(store_dir / f"{keys[i]}.json", method, samples[i], result)
+        results[i] = result
+        done += 1
+        if on_progress:
+            on_progress(done, len(samples))
+
+    def evaluate(i: int) -> dict[str, Any]:
+        return evaluate_sample(method, base, samples[i].overrides, samples[i].seed)
+
+    def submit(client: Any, indices: Sequence[int]) -> dict[Any, int]:
+        base_future = client.scatter(base, broadcast=True)
+        return {client.submit(evaluate_sample, method, base_future, samples[i].overrides,
+                              samples[i].seed, key=f"granucol-{method}-{i}-{samples[i].seed}",
+                              pure=True): i for i in indices}
+
+    if not todo or scheduler == "inline" or executor == "inline":
+        ran = executors.run_inline(todo, evaluate, record)
+    elif scheduler is not None or executor == "dask":
+        ran = executors.run_dask(todo, submit, record, scheduler, workers)
+    else:
+        ran = executors.run_auto(todo, evaluate, submit, record, workers, on_warning=on_warning)
+    return StudyResult(kind, method, list(samples), [r or {} for r in results], base, seed,
+                       dict(extra or {}), executor=ran)
