@@ -23,14 +23,17 @@ def test_mobilization_closed_form_to_1e9(support):
 
 
 @pytest.mark.parametrize(
-    ("support", "thesis", "with_047"),
-    [(0.010, 0.0388, 0.038713), (0.006, 0.0233, 0.023228), (0.002, 0.0078, 0.0077427)],
+    ("support", "thesis"), [(0.010, 0.0388), (0.006, 0.0233), (0.002, 0.0078)],
 )
-def test_thesis_mobilization_numbers(support, thesis, with_047):
-    # Fig 6.18 prints three digits; they follow from K = nu/(1-nu) = 0.4706, not 0.47
+def test_thesis_mobilization_numbers(support, thesis):
+    # Fig 6.18 prints three digits; they follow from K = nu/(1-nu) = 0.4706 ...
     from_elastic = j.mobilization_stress(support, 0.0, K_ELASTIC, MU, R, L)
     assert round(from_elastic, 4) == pytest.approx(thesis, abs=1e-12)
-    assert j.mobilization_stress(support, 0.0, 0.47, MU, R, L) == pytest.approx(with_047, rel=2e-5)
+    # ... not from the rounded K = 0.47 (eq 6.7 evaluated here, independently of the
+    # implementation), whose fourth digit is one lower
+    with_047 = support * math.exp(2 * MU * 0.47 * L / R)
+    assert j.mobilization_stress(support, 0.0, 0.47, MU, R, L) == pytest.approx(with_047, rel=1e-12)
+    assert round(with_047, 4) == pytest.approx(thesis - 0.0001, abs=1e-12)
 
 
 def test_k_rules():

@@ -125,7 +125,10 @@ def test_study_cli_json(cli, tmp_path):
     assert code == 0, err
     data = json.loads(out)
     assert [r["loading.support"] for r in data["results"]] == [0.002, 0.01]
-    assert data["results"][1]["sigma_load"] == pytest.approx(0.038779, rel=1e-4)
+    # eq 6.7 with K = nu / (1 - nu) of the reference case (nu 0.32, mu 0.36, R 37.5, L 150 mm)
+    janssen_law = 0.010 * math.exp(2 * 0.36 * (0.32 / 0.68) * 150.0 / 37.5)
+    assert data["results"][1]["sigma_load"] == pytest.approx(janssen_law, rel=1e-9)
+    assert data["results"][0]["sigma_load"] == pytest.approx(janssen_law / 5, rel=1e-9)
     import xarray as xr
 
     with xr.open_dataset(data["dataset"], engine="h5netcdf") as ds:

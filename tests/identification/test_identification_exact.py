@@ -14,7 +14,11 @@ from granucol.identification.weight_volume import weight_volume_relations
 def test_nu_from_thesis_E_and_M():
     nu = poisson_from_E_M(15.0, 21.5)
     assert round(nu, 2) == 0.32  # thesis 4.2.4
-    assert nu == pytest.approx(0.32049, abs=1e-5)
+    # eq 4.6 solved for nu: 2 M nu^2 + (M - E) nu - (M - E) = 0, the positive root
+    E, M = 15.0, 21.5
+    root = (-(M - E) + math.sqrt((M - E) ** 2 + 8 * M * (M - E))) / (4 * M)
+    assert nu == pytest.approx(root, rel=1e-12)
+    assert root == pytest.approx(0.32049, abs=1e-5)  # the value docs/identification.md prints
     assert constrained_modulus(15.0, nu) == pytest.approx(21.5, rel=1e-12)  # inverts eq 4.6
 
 

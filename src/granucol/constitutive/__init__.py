@@ -5,7 +5,8 @@ Tension-positive Voigt stresses and strains (engineering shears), axisymmetric
 
 - :class:`LinearElastic` (E, nu; ``from_bulk_shear``, ``from_constrained``)
 - :class:`DruckerPrager` (thesis 5.2, eqs 5.15-5.23), perfectly plastic, associated
-- :class:`DruckerPragerCap` (thesis 5.3, eqs 5.24-5.31, errata of THESIS-DIGEST.md): fully
+- :class:`DruckerPragerCap` (thesis 5.3, eqs 5.24-5.31; hardening in the hydrostatic form of
+  eq 4.14, cap of eq 5.25 with X = L + R F(L)): fully
   implicit closest-point return with the consistent tangent
 - :class:`ThesisCap` (``cap-thesis``): the Appendix B algorithm (explicit sub-steps, regula
   falsi, continuum tangent)

@@ -21,7 +21,8 @@ the uncertainty.
 :func:`compare_with_flowmeter` reports how far the two routes disagree: the
 ratio of the parameters, and the axial strain the flowmeter-based cap needs
 to reach the measured peak stress against the measured one (the thesis:
-about 10 % against 2 %, a factor of about five; THESIS-DIGEST.md errata).
+about 10 % against 2 %, a factor of about five: the thesis's W and D do not reproduce its
+own Fig 4.9).
 """
 
 from __future__ import annotations

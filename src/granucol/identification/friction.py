@@ -4,7 +4,8 @@ A layer of grains (height h, 50 mm in the thesis) in the tube is held under an
 axial stress by the loading machine; the tube hangs on the grains by wall
 friction only. Force sensors of diameter d_s (9.5 mm) in the wall read the
 radial force N; weights stacked on the tube are increased until the tube slides
-at the critical weight T. Following the errata of eq 4.1 (THESIS-DIGEST.md):
+at the critical weight T. Eq 4.1 read as the sensor geometry requires (sensor force over the
+sensor area, the tube's weight over the wall area):
 
     sigma_r = N / (pi (d_s/2)^2),     tau_w = T / (2 pi R h).
 
