@@ -125,12 +125,14 @@ class FourierBesselSolution:
                 depth[trig] = trig(phase)
             weight = a if name in STRESS_FIELDS else a_u
             series = (factor(radial, P.nu) * weight) @ depth[trig]
+            # in place: the grid is large and the series is a fresh array
             if name == "u_z":
-                out[name] = series - P.surcharge * z[None, :] / P.constrained_modulus
+                series -= P.surcharge * z[None, :] / P.constrained_modulus
                 if shifted:
-                    out[name] = out[name] - self._uz_shift()
-            else:
-                out[name] = series - uniform[name]
+                    series -= self._uz_shift()
+            elif uniform[name]:
+                series -= uniform[name]
+            out[name] = series
         return out
 
     def _uz_shift(self) -> float:
