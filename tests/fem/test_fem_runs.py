@@ -296,3 +296,21 @@ def test_fem_progress_reads_as_percent_of_load():
              and isinstance(c, TextColumn)]  # fmt: skip
     assert "load 17 %" in shown
     assert not any("17/100" in s for s in shown)
+
+
+@pytest.mark.parametrize("damage", ["step", "info"])
+def test_resume_from_a_damaged_checkpoint_exits_2(cli, tmp_path, damage):
+    args = ("fem", "uniaxial-strain", "--set", "mesh.nr=4", "--set", "mesh.nz=5",
+            "--out", str(tmp_path))
+    code, _, err = cli(*args, "--keep-checkpoint")
+    assert code == 0, err
+    folder = tmp_path / "checkpoint-uniaxial-strain-cap"
+    if damage == "step":  # a step file cut short by a crash
+        last = sorted(folder.glob("step_*.npz"))[-1]
+        last.write_bytes(last.read_bytes()[:100])
+    else:
+        (folder / "checkpoint.json").write_text("garbage")
+    code, out, err = cli(*args, "--resume")
+    assert code == 2
+    assert "--resume" in err and "unreadable checkpoint" in err
+    assert len(err.strip().splitlines()) == 1

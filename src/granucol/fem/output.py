@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import zipfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -276,7 +277,7 @@ def read_checkpoint(
             with np.load(p, allow_pickle=False) as d:
                 meta = json.loads(str(d["meta"]))
                 state = SolverState.from_arrays({k: d[k] for k in d.files if k != "meta"})
-        except (OSError, ValueError, KeyError) as exc:
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             raise InputError(f"unreadable checkpoint file {p} ({exc})", field="folder") from None
         if state.step > last_step:
             continue
