@@ -8,6 +8,14 @@ numpy path (``GRANUCOL_NUMBA=0``) and on the compiled kernel; the kernel is comp
 loaded from numba's cache) before timing, and that first call is printed separately.
 Updates/s per core: points over the process CPU time of one call (best of ``repeat``; the
 kernel is single-threaded), with the wall-clock figure beside it (the machine may be shared).
+
+Then the cap on inputs like those of the FE mobilization run (``granucol mobilize --method
+fem``, 7500 Gauss points per call): 35 % of the points at the stress-free origin with X = 0
+(every compression is cap loading there), the others with X in [0.006, 0.06] MPa on the cap
+left by the last increment (60 %) or inside it, compressive increments with shear of
+log-uniform size in [1e-7, 3e-2], in the run's mix of calls: 70 % "consistent", 20 % "none"
+(line-search trials), 10 % "prediction" (zero increments). The regime mix is printed (the
+run: about 19 % elastic, 80 % cap, the rest cone, corner, apex).
 """
 
 from __future__ import annotations
@@ -75,6 +83,55 @@ def bench(model: str, n: int, repeat: int = 5, numba: bool = False) -> None:
     )
 
 
+def fem_like(cap, rng, n):
+    """Stresses, states and increments like those of the FE mobilization run (docstring)."""
+    X = np.where(rng.random(n) < 0.35, 0.0, rng.uniform(0.006, 0.06, n))
+    L = cap.cap.L(X)
+    theta = rng.uniform(0.0, 0.5 * np.pi, n)
+    inside = np.where(rng.random(n) < 0.6, 1.0, rng.uniform(0.2, 0.95, n))
+    t = (X - L) * np.sin(theta) * inside / cap.R
+    d = rng.normal(size=(n, 4))
+    d[:, :3] -= d[:, :3].mean(axis=1, keepdims=True)
+    _, td, _ = invariants(d)
+    stress = d * (t / td)[:, None]
+    stress[:, :3] -= (L + (X - L) * np.cos(theta) * inside)[:, None] / 3.0
+    regime = np.where((inside == 1.0) & (X > 0), 2.0, 0.0)
+    state = np.column_stack([-cap.cap.kappa(X), X, regime])
+    de = rng.normal(size=(n, 4)) * 0.3
+    de[:, :3] -= 1.0
+    de *= 10.0 ** rng.uniform(-7.0, np.log10(3e-2), n)[:, None]
+    return stress, state, de
+
+
+def bench_fem_like(n_calls: int = 20, n: int = 7500, repeat: int = 5) -> None:
+    """The cap, numpy and kernel, on FE-mobilization-like calls (module docstring)."""
+    cap = from_case(load_case("alumina-pmma"), "cap")
+    rng = np.random.default_rng(1)
+    kinds = rng.choice(["consistent", "none", "prediction"], size=n_calls, p=[0.7, 0.2, 0.1])
+    calls = []
+    for kind in kinds:
+        stress, state, de = fem_like(cap, rng, n)
+        calls.append((stress, state, np.zeros_like(de) if kind == "prediction" else de, kind))
+    mix = "/".join(str((kinds == k).sum()) for k in ("consistent", "none", "prediction"))
+    _path(True)
+    for numba in (False, True) if kernel_module() is not None else (False,):
+        _path(numba)
+        cap.update(*calls[0][:3], tangent=calls[0][3])  # compile or load the cache
+        cpu = np.inf
+        for _ in range(repeat if numba else 1):
+            c0 = time.process_time()
+            states = [cap.update(s, st, de, kind).state for s, st, de, kind in calls]
+            cpu = min(cpu, time.process_time() - c0)
+        regimes = np.concatenate([st[:, -1] for st in states]).astype(int)
+        share = np.bincount(regimes, minlength=5) / regimes.size
+        label = f"cap FE-like ({'numba' if numba else 'numpy'})"
+        print(
+            f"{label:>22}: {n_calls} calls of {n} points ({mix} consistent/none/prediction) in "
+            f"{cpu * 1e3:7.1f} ms CPU -> {n * n_calls / cpu:10.3e} updates/s per core "
+            f"(regimes elastic/cone/cap/corner/apex: {'/'.join(f'{x:.1%}' for x in share)})"
+        )
+
+
 if __name__ == "__main__":
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
     bench("elastic", n)
@@ -86,3 +143,4 @@ if __name__ == "__main__":
         else:
             print(f"{model:>22}: numba kernel not available (numba missing)")
     bench("cap-thesis", n // 10, repeat=1)
+    bench_fem_like()

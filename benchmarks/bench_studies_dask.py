@@ -1,14 +1,18 @@
-"""16 FEM mobilization samples inline and on a 2-worker Dask LocalCluster: the speed-up.
+"""16 FEM mobilization samples inline and on 2 workers, start-up included: the speed-up.
 
     python benchmarks/bench_studies_dask.py [--model elastic] [--nr 30 --nz 25] [--repeat 3]
+                                            [--ceiling]
 
-Measures; asserts nothing. Each Dask run starts its own LocalCluster: the start-up is in
-its time, as a command pays it. The default executor (``auto``) runs the first samples
-inline while the cluster starts and hands the rest over once it is up. Runs alternate
-(inline, Dask, inline, ...) after one warm-up sample, and the medians are compared: the
-machine may be shared and noisy. ``--ceiling`` also times the samples split over as many
-independent processes as workers, started together: the speed-up this machine allows at
-the moment (below 2 when other programs use the cores), against which Dask's is judged.
+Measures; asserts nothing. The parallel run is the default executor (``auto``) with
+``--workers 2``: the first sample inline and timed, then, when a cluster pays, this
+process and one forked Dask worker take the remaining samples from one queue (two
+computing processes in all); each run starts its own cluster, so the start-up is in its
+time, as a command pays it. Runs alternate (inline, auto[, ceiling], inline, ...) after
+one warm-up sample, and medians are compared: the machine may be shared and noisy.
+``--ceiling`` also times the samples split over as many independent processes as workers,
+started together (their imports and warm-up not counted): the speed-up this machine allows
+at the moment (below 2 when other programs use the cores), against which ``auto`` is
+judged. ``--timeline`` prints when each sample finished.
 """
 
 from __future__ import annotations
@@ -25,6 +29,15 @@ from granucol import mobilization, studies
 from granucol.cases import load_case
 
 
+def _ceiling(args) -> float:
+    """The slowest of ``workers`` independent processes, each a share of the samples."""
+    argv = [sys.executable, __file__, "--model", args.model, "--nr", str(args.nr), "--nz",
+            str(args.nz), "--workers", str(args.workers)]
+    procs = [subprocess.Popen([*argv, "--part", str(i)], stdout=subprocess.PIPE, text=True)
+             for i in range(args.workers)]
+    return max(float(p.communicate()[0].split()[-1]) for p in procs)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--model", default="elastic")
@@ -33,6 +46,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--ceiling", action="store_true")
+    parser.add_argument("--timeline", action="store_true")
     parser.add_argument("--part", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     case = load_case().with_overrides({"material.model": args.model, "mesh.nr": args.nr,
@@ -47,33 +61,37 @@ def main() -> None:
                           scheduler="inline")
         print(time.perf_counter() - start)
         return
-    times: dict[str, list[float]] = {"inline": [], "dask": []}
+    label = f"{len(samples)} FEM samples ({args.model}, {args.nr} x {args.nz})"
+    times: dict[str, list[float]] = {"inline": [], "auto": [], "ceiling": []}
     forces = {}
     for _ in range(args.repeat):
-        for mode in ("inline", "dask"):
+        for mode in ("inline", "auto"):
+            stamps: list[float] = []
             start = time.perf_counter()
-            result = studies.run_study("sweep", "fem", case, samples, workers=args.workers,
-                                       scheduler="inline" if mode == "inline" else None)
+            result = studies.run_study(
+                "sweep", "fem", case, samples, workers=args.workers,
+                scheduler="inline" if mode == "inline" else None,
+                on_progress=lambda done, total, at=stamps: at.append(time.perf_counter()))
             times[mode].append(time.perf_counter() - start)
             forces[mode] = result.column("force")
             ok = sum(1 for o in result.outputs if o.get("ok"))
-            print(f"{len(samples)} FEM samples ({args.model}, {args.nr} x {args.nz}), {mode:>6}"
-                  f" (executor {result.executor}, {args.workers} workers): "
-                  f"{times[mode][-1]:.1f} s ({ok} ok)", flush=True)
-    same = np.array_equal(forces["inline"], forces["dask"], equal_nan=True)
-    inline, dask = statistics.median(times["inline"]), statistics.median(times["dask"])
-    print(f"median inline {inline:.1f} s, Dask {dask:.1f} s: speed-up {inline / dask:.2f} "
-          f"(start-up included; identical forces: {same})")
+            print(f"{label}, {mode:>6}: {times[mode][-1]:.1f} s ({ok} ok; executor "
+                  f"{result.executor}: {result.executor_reason})", flush=True)
+            if args.timeline:
+                print("  finished at " + " ".join(f"{t - start:.1f}" for t in stamps[1:]))
+        if args.ceiling:
+            times["ceiling"].append(_ceiling(args))
+            print(f"{label}, ceiling: {times['ceiling'][-1]:.1f} s ({args.workers} independent "
+                  "processes, the slowest)", flush=True)
+    same = np.array_equal(forces["inline"], forces["auto"], equal_nan=True)
+    inline, auto = statistics.median(times["inline"]), statistics.median(times["auto"])
+    print(f"median of {args.repeat}: inline {inline:.1f} s, {args.workers} workers {auto:.1f} s "
+          f"(start-up included): speed-up {inline / auto:.2f} (identical forces: {same})")
     if args.ceiling:
-        argv = [sys.executable, __file__, "--model", args.model, "--nr", str(args.nr), "--nz",
-                str(args.nz), "--workers", str(args.workers)]
-        start = time.perf_counter()
-        procs = [subprocess.Popen([*argv, "--part", str(i)], stdout=subprocess.PIPE, text=True)
-                 for i in range(args.workers)]
-        slowest = max(float(p.communicate()[0].split()[-1]) for p in procs)
-        print(f"ceiling: {args.workers} independent processes take {slowest:.1f} s "
-              f"(wall {time.perf_counter() - start:.1f} s with their imports): at most "
-              f"{inline / slowest:.2f} x on this machine now")
+        ceiling = statistics.median(times["ceiling"])
+        print(f"ceiling: {args.workers} independent processes {ceiling:.1f} s: at most "
+              f"{inline / ceiling:.2f} x on this machine now; {args.workers} workers reach "
+              f"{ceiling / auto:.0%} of it")
 
 
 if __name__ == "__main__":

@@ -305,6 +305,7 @@ def test_auto_executor_hands_the_rest_to_a_cluster_and_gives_the_inline_numbers(
     auto = studies.run_study("sweep", "slow", case, samples, workers=2,
                              on_warning=warnings.append)
     assert auto.executor == "dask" and warnings == []
+    assert "this process and 1 Dask worker" in auto.executor_reason
     inline = studies.run_study("sweep", "janssen", case, samples, scheduler="inline")
     np.testing.assert_array_equal(auto.column("force"), inline.column("force"))
     # the law itself, sample by sample (independent of the study machinery)

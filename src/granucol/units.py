@@ -5,6 +5,11 @@ edges (case files, CLI, JSON) and radians inside the mechanics.
 A plain number is taken to be in the internal unit of its dimension.
 A value is one number (read here) and one unit (read by pint); nothing in
 it is evaluated as an expression.
+
+pint (and its registry) is imported on the first value whose unit is not one of the
+common spellings in :data:`_COMMON`: a case file in internal units or with the usual
+units ("37.5 mm", "0.1 MPa", "37 deg") is read without it, so that commands start fast.
+Each of those conversions multiplies by pint's own factor (a test checks they agree).
 """
 
 from __future__ import annotations
@@ -12,9 +17,7 @@ from __future__ import annotations
 import math
 import re
 from functools import lru_cache
-from typing import Any
-
-import pint
+from typing import TYPE_CHECKING, Any
 
 from granucol.errors import InputError
 
@@ -54,9 +57,40 @@ UNIT_LABEL = {
 
 STANDARD_GRAVITY_MM_S2 = 9806.65
 
+if TYPE_CHECKING:
+    import pint
+
+#: (unit as written, dimension) -> the factor pint converts it with to the internal unit
+#: (the same float: ``tests/test_units.py`` compares every entry with pint); "g/cm^3" etc.
+#: under "unit_weight" are densities, multiplied by standard gravity first as pint would.
+_COMMON: dict[tuple[str, str], float] = {
+    ("mm", "length"): 1.0, ("cm", "length"): 10.0, ("m", "length"): 1000.0,
+    ("MPa", "stress"): 1.0, ("kPa", "stress"): 0.001, ("Pa", "stress"): 1e-06,
+    ("GPa", "stress"): 1000.0, ("N/mm^2", "stress"): 1.0, ("N/mm**2", "stress"): 1.0,
+    ("N", "force"): 1.0, ("kN", "force"): 1000.0,
+    ("N/mm^3", "unit_weight"): 1.0, ("N/mm**3", "unit_weight"): 1.0,
+    ("kN/m^3", "unit_weight"): 1.0000000000000002e-06,
+    ("kN/m**3", "unit_weight"): 1.0000000000000002e-06,
+    ("g/cm^3", "unit_weight"): 1.0000000000000003e-09,
+    ("g/cm**3", "unit_weight"): 1.0000000000000003e-09,
+    ("deg", "angle"): 1.0,
+    ("1/MPa", "inverse_stress"): 1.0,
+    ("s", "time"): 1.0,
+    ("mm^3", "volume"): 1.0, ("mm**3", "volume"): 1.0,
+    ("g", "mass"): 1.0,
+    ("g/cm^3", "density"): 1.0, ("g/cm**3", "density"): 1.0,
+    ("mm^3/s", "flow_rate"): 1.0, ("mm**3/s", "flow_rate"): 1.0,
+    ("N/mm", "stiffness"): 1.0,
+    ("%", "dimensionless"): 0.01,
+}
+#: the entries of :data:`_COMMON` that are densities standing for a unit weight
+_DENSITY_UNITS = frozenset({"g/cm^3", "g/cm**3"})
+
 
 @lru_cache(maxsize=1)
 def registry() -> pint.UnitRegistry:
+    import pint
+
     ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     return ureg
 
@@ -76,9 +110,8 @@ _UNIT = rf"(?:1\s*/\s*)?{_FACTOR}(?:(?:\s*[*/]\s*|\s+){_FACTOR})*"
 _VALUE = re.compile(rf"\s*(?P<number>{_NUMBER})(?:(?P<space>\s*)(?P<unit>{_UNIT}))?\s*")
 
 
-def _parse(text: str) -> pint.Quantity:
+def _read(text: str) -> tuple[float, str | None]:
     """Read ``text`` as exactly one number and an optional unit (never an expression)."""
-    ureg = registry()
     stripped = text.strip()
     if not stripped:
         raise InputError("empty value")
@@ -101,11 +134,20 @@ def _parse(text: str) -> pint.Quantity:
     number = float(match["number"])
     unit = match["unit"]
     if unit is None:
-        return ureg.Quantity(number)
+        return number, None
     if re.match(r"[eE][+-]?\d", unit):  # "1e9999": the exponent did not fit the number
         raise InputError(f"the exponent of {stripped!r} is out of range")
     if unit.startswith("1") and not match["space"]:  # "11/MPa" is not 1 times 1/MPa
         raise InputError(f"cannot read {stripped!r}: put a space before '1/', e.g. '7.25 1/MPa'")
+    return number, unit
+
+
+def _parse(text: str) -> pint.Quantity:
+    """``text`` as a pint quantity (read by :func:`_read`; pint only parses the unit)."""
+    ureg = registry()
+    number, unit = _read(text)
+    if unit is None:
+        return ureg.Quantity(number)
     try:
         units = ureg.parse_units(unit)
     except Exception as exc:  # pint raises many different exception types
@@ -151,6 +193,20 @@ def _angle_power(quantity: pint.Quantity) -> float:
 
 
 def _convert_text(text: str, dimension: str) -> float:
+    number, written = _read(text)
+    if written is None:
+        return number  # a plain number in the internal unit
+    factor = _COMMON.get((written, dimension))
+    if factor is not None:  # what pint computes below, without importing it
+        if written in _DENSITY_UNITS and dimension == "unit_weight":
+            number = number * STANDARD_GRAVITY_MM_S2
+        return number * factor
+    return _convert_with_pint(text, dimension)
+
+
+def _convert_with_pint(text: str, dimension: str) -> float:
+    import pint
+
     unit, word = DIMENSIONS[dimension]
     quantity = _parse(text)
     ureg = registry()

@@ -100,6 +100,7 @@ def test_exact_set_update_open_stick_slip():
     u[sys_.wr[idx[0]]] = -2.0 / c  # pulled away: lambda_n + c u_r = -1 < 0
     g[sys_.wz[idx[1]]] = 0.4  # |lambda_t| = 0.4 < mu lambda_n = 0.5: stick
     g[sys_.wz[idx[2]]] = -0.6  # 0.6 > 0.5: slip, lambda_t negative
+    start.status[:] = STICK  # an elastic column held by a face would start open
     wset = law.initial_set(start)
     assert np.all(wset.status == STICK)
     same, changed = law.next_set(True, u, g, wset, start, np.ones(1))

@@ -11,10 +11,12 @@ import tomllib
 from collections.abc import Iterable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from granucol.cases.schema import Case, validate_case
 from granucol.errors import InputError
+
+if TYPE_CHECKING:
+    from granucol.cases.schema import Case
 
 DEFAULT_CASE = "alumina-pmma"
 _PACKAGE = "granucol.cases"  # the bundled .toml files are package data of granucol.cases
@@ -80,6 +82,8 @@ def _raw(ref: str, seen: tuple[str, ...] = ()) -> dict[str, Any]:
 
 def load_case(ref: str | Path = DEFAULT_CASE, overrides: Mapping[str, Any] | None = None) -> Case:
     """Load a bundled case by name or a TOML file by path, then apply dotted overrides."""
+    from granucol.cases.schema import validate_case  # pydantic: only once a case is read
+
     case = validate_case(_raw(str(ref)))
     return case.with_overrides(overrides) if overrides else case
 

@@ -71,4 +71,8 @@ def run(argv: list[str] | None = None) -> int:
 
 
 def main() -> None:
+    # one BLAS thread unless the environment says otherwise (numpy is not imported yet): the
+    # products granucol hands to BLAS are small (4 x 4 tangents over the points), where a
+    # second thread costs more than it gives (docs/performance.md)
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     sys.exit(run(sys.argv[1:]))

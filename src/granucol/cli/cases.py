@@ -21,7 +21,6 @@ from granucol.cli.common import (
     emit,
     resolve_case,
 )
-from granucol.io import write_json
 
 case_app = command_group("case", "Inspect case files.")
 
@@ -34,6 +33,8 @@ def cases_command(
     out: OutOption = None,
 ) -> None:
     """List the bundled cases."""
+    from granucol.io import write_json
+
     resolve_case(case, set_)  # validates --case/--set like every command
     outputs = Outputs(out)
     rows = []
@@ -60,6 +61,8 @@ def case_show(
     out: OutOption = None,
 ) -> None:
     """Print a case as a TOML case file (every value with its unit) that --case accepts."""
+    from granucol.io import write_json
+
     resolved = resolve_case(name or case, set_)
     outputs = Outputs(out)
     display = resolved.to_display()

@@ -13,13 +13,16 @@ import tempfile
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from granucol.cases import DEFAULT_CASE, Case, load_case, parse_set
+# granucol.cases.loader reads names and files only; pydantic loads with the first case
+from granucol.cases.loader import DEFAULT_CASE, load_case, parse_set
 from granucol.errors import InputError
-from granucol.io import dumps_json
+
+if TYPE_CHECKING:
+    from granucol.cases import Case
 
 CaseOption = Annotated[
     str,
@@ -106,6 +109,8 @@ def wall_regime(case: Case) -> dict[str, Any]:
 def emit(payload: Mapping[str, Any], as_json: bool, render: Callable[[], None]) -> None:
     """Print ``payload`` as one JSON object, or call ``render`` for people."""
     if as_json:
+        from granucol.io import dumps_json
+
         sys.stdout.write(dumps_json(payload) + "\n")
     else:
         render()

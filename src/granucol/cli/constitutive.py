@@ -27,7 +27,6 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import InputError
-from granucol.io import save_figure, write_csv, write_json
 
 point_app = typer.Typer(
     help="Material-point tests (thesis 5.4): stress paths of one integration point.",
@@ -91,6 +90,8 @@ def _finish(
     as_json: bool,
     extra: dict[str, Any],
 ) -> None:
+    from granucol.io import save_figure, write_csv, write_json
+
     payload: dict[str, Any] = {
         "command": command,
         "case": c.name,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Annotated
 
-import numpy as np
 import typer
 
 from granucol.cli.common import (
@@ -23,7 +22,6 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import InputError
-from granucol.io import write_json
 
 dem_app = command_group("dem", "Discrete element cross-check on LAMMPS: the column as grains.")
 
@@ -68,6 +66,7 @@ def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                  threads: ThreadsOption = 1) -> None:
     """Pour grains into the tube and let them settle under gravity; write the packing."""
     from granucol import dem
+    from granucol.io import write_json
 
     c, outputs = _prepare(case, set_, out, threads)
     with progress(disable=as_json) as bar:
@@ -91,6 +90,8 @@ def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
 
 
 def _save_npz(path, packing) -> None:
+    import numpy as np
+
     from granucol.io import atomic_path
 
     with atomic_path(path) as tmp, open(tmp, "wb") as handle:
@@ -106,8 +107,11 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                                                         help="Fill heights measured.")] = 8
                     ) -> None:
     """The Janssen test: apparent mass against fill height, fitted Janssen length and mu K."""
+    import numpy as np
+
     from granucol import dem
     from granucol.dem.outputs import samples_dataset, write_series, write_snapshot
+    from granucol.io import write_json
 
     if not 3 <= stages <= 100:
         raise InputError(f"must lie in [3, 100], got {stages}", field="--stages")
@@ -166,6 +170,7 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
     """Push the column (loading.direction: up, Fig 4.14, or down); force at the onset of sliding."""
     from granucol import dem
     from granucol.dem.outputs import samples_dataset, write_series
+    from granucol.io import write_json
 
     v = quantity_option(speed, "length", "--speed")  # mm (per s): a length per second
     if speed is not None and not (v is not None and v > 0):

@@ -25,7 +25,6 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import ConvergenceError, InputError
-from granucol.io import hold_folder, save_figure, write_csv, write_json, write_netcdf
 
 fem_app = command_group("fem", "Axisymmetric FE of the column with wall friction.")
 
@@ -67,6 +66,8 @@ def _rough(top: str) -> bool:
 
 def _holding(outputs: Outputs) -> contextlib.AbstractContextManager:
     """Hold ``--out`` for the run (a second run into it exits 2), nothing without it."""
+    from granucol.io import hold_folder
+
     return hold_folder(outputs.folder) if outputs.folder is not None else contextlib.nullcontext()
 
 
@@ -143,6 +144,8 @@ def _save(outputs: Outputs, name: str, fig: Any) -> None:
     """Write a figure and close it (a long session of commands must not pile up figures)."""
     import matplotlib.pyplot as plt
 
+    from granucol.io import save_figure
+
     try:
         outputs.write(name, lambda p: save_figure(p, fig))
     finally:
@@ -151,6 +154,7 @@ def _save(outputs: Outputs, name: str, fig: Any) -> None:
 
 def _fem_outputs(outputs: Outputs, result: Any, label: str, vtk: bool, attrs: dict) -> None:
     from granucol.fem.output import to_dataset, write_vtk, write_xdmf
+    from granucol.io import write_netcdf
 
     if not outputs.enabled:
         return
@@ -248,6 +252,8 @@ def long_column_command(
 def _write_long_column(outputs: Outputs, result: Any, payload: dict[str, Any],
                        cmp: dict[str, Any] | None, vtk: bool, case_name: str) -> None:
     """The fields, the JSON and, with the comparison, its figures and wall table."""
+    from granucol.io import write_csv, write_json
+
     _fem_outputs(outputs, result, "long-column", vtk, {"case": case_name})
     outputs.write("long-column.json", lambda p: write_json(p, payload))
     if cmp is None:
@@ -399,6 +405,7 @@ def _write_uniaxial(outputs: Outputs, runs: dict[str, Any], payload: dict[str, A
     """The fields of every run, the figure of their profiles and the JSON."""
     from granucol.fem.problems import MEASURED_LOADING_END_STRESS
     from granucol.fem.results import face_section, summary
+    from granucol.io import write_json
     from granucol.plots import fem as fplots
 
     profiles = {}

@@ -26,7 +26,6 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import InputError
-from granucol.io import save_figure, write_json
 
 fit_app = typer.Typer(
     help="Fit material parameters to lab data (CSV formats: docs/identification.md).",
@@ -61,6 +60,8 @@ def _finish(
     lines: list[str],
 ) -> None:
     """Write JSON and figures (last), then print."""
+    from granucol.io import save_figure, write_json
+
     if outputs.enabled:
         # every figure is drawn before the first file is written: a plotting error leaves
         # no partial output (the plot functions select the Agg backend)

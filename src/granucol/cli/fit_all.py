@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from functools import partial
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from granucol.cases import Case, bundled_cases
+from granucol.cases import bundled_cases
 from granucol.cli.common import (
     DEFAULT_CASE,
     CaseOption,
@@ -34,6 +34,9 @@ from granucol.cli.fit import (
     fit_app,
 )
 from granucol.errors import InputError
+
+if TYPE_CHECKING:
+    from granucol.cases import Case
 
 WriteCaseOption = Annotated[
     Path | None, typer.Option("--write-case", help="Write the fitted material as a case "

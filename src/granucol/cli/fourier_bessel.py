@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
-import numpy as np
 import typer
 
 from granucol import fourier_bessel as fb
@@ -23,7 +22,9 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import InputError
-from granucol.io import atomic_path, write_csv, write_json, write_netcdf
+
+if TYPE_CHECKING:
+    import numpy as np
 
 RADIAL_POINTS = 41
 
@@ -57,6 +58,8 @@ def fourier_bessel_command(
     ] = "regression",
 ) -> None:
     """Fourier-Bessel solution (Janssen-shear wall), mu_close and the K(z) iteration."""
+    import numpy as np
+
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     _check_options(terms, iterations, points, method)
@@ -139,9 +142,11 @@ def _write_outputs(
     outputs: Outputs, problem: fb.FourierBesselProblem, result: fb.Improvement, n_iter: int
 ) -> None:
     """Compute every figure and data set first, then write them (no partial output)."""
+    import numpy as np
     import xarray as xr
 
     from granucol import figure_data as views
+    from granucol.io import write_csv, write_json, write_netcdf
     from granucol.plots import fourier_bessel as plots
 
     z = result.z
@@ -211,5 +216,7 @@ def _png(fig, dpi: int = 120) -> bytes:
 
 
 def _write_bytes(path, data: bytes) -> None:
+    from granucol.io import atomic_path
+
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)

@@ -5,10 +5,8 @@ from __future__ import annotations
 import math
 from typing import Annotated
 
-import numpy as np
 import typer
 
-from granucol import janssen
 from granucol.cli.application import app
 from granucol.cli.common import (
     DEFAULT_CASE,
@@ -26,7 +24,9 @@ from granucol.cli.common import (
     wall_regime,
 )
 from granucol.errors import InputError
-from granucol.io import save_figure, write_csv, write_json, write_netcdf
+
+# numpy, the analyses and granucol.io are imported in the commands: ``granucol --help``
+# registers every command and must not pay for them
 
 PointsOption = Annotated[int, typer.Option("--points", help="Number of depth points.")]
 
@@ -51,6 +51,10 @@ def janssen_command(
     points: PointsOption = 101,
 ) -> None:
     """Janssen stresses along the depth (eqs 2.12-2.14, Fig 2.9)."""
+    import numpy as np
+
+    from granucol import janssen
+
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     z_max = quantity_option(depth, "length", "--depth")
@@ -59,13 +63,13 @@ def janssen_command(
     if not z_max > 0:
         raise InputError(f"must be > 0, got {z_max:g} mm", field="--depth")
     z = np.linspace(0.0, z_max, _points(points))
-    ds = janssen.profile(c, z)
+    values = janssen.profile_values(c, z)  # the Dataset (xarray) only for --out
     payload = {
         "z": z,
-        "sigma_z": ds["sigma_z"].values,
-        "sigma_r": ds["sigma_r"].values,
-        "tau_w": ds["tau_w"].values,
-        "K": ds.attrs["K"],
+        "sigma_z": values["sigma_z"],
+        "sigma_r": values["sigma_r"],
+        "tau_w": values["tau_w"],
+        "K": values["K"],
         "mu": c.wall.mu,
         **wall_regime(c),
         "units": {"z": "mm", "stress": "MPa"},
@@ -73,11 +77,11 @@ def janssen_command(
     }
 
     if outputs.enabled:
-        _write_janssen_outputs(outputs, c, ds)
+        _write_janssen_outputs(outputs, c, janssen.profile(c, z))
 
     def render() -> None:
         con = console()
-        con.print(f"Janssen column '{c.name}': K = {ds.attrs['K']:.4f}, mu = {c.wall.mu:g}, "
+        con.print(f"Janssen column '{c.name}': K = {values['K']:.4f}, mu = {c.wall.mu:g}, "
                   f"R = {c.column.radius:g} mm, sigma_0 = {c.loading.surcharge:g} MPa")
         con.print(f"{'z [mm]':>10} {'sigma_z':>12} {'sigma_r':>12} {'tau_w':>12}  [MPa]")
         step = max(1, len(z) // 10)
@@ -90,6 +94,7 @@ def janssen_command(
 
 
 def _write_janssen_outputs(outputs: Outputs, c, ds) -> None:
+    from granucol.io import save_figure, write_csv, write_netcdf
     from granucol.plots import janssen as jplots
 
     outputs.write("janssen_profile.csv", lambda p: write_csv(p, {
@@ -118,6 +123,11 @@ def design_spring_command(
     ] = None,
 ) -> None:
     """Spring for a packed bed: smallest top force keeping sigma_z >= --min-stress over L."""
+    import numpy as np
+
+    from granucol import janssen
+    from granucol.io import write_csv, write_json
+
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     sigma_min = quantity_option(min_stress, "stress", "--min-stress")

@@ -7,10 +7,8 @@ import math
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 
-from granucol import janssen, mobilization
 from granucol.cli.application import app
 from granucol.cli.common import (
     DEFAULT_CASE,
@@ -30,7 +28,6 @@ from granucol.cli.common import (
     warn,
 )
 from granucol.errors import InputError
-from granucol.io import hold_folder, save_figure, write_csv, write_json, write_netcdf
 
 mobilize_app = typer.Typer(
     help="The mobilization force of a column held by wall friction.",
@@ -86,6 +83,8 @@ def _check_fem_options(control: str, contact: str, tolerance: float) -> None:
 
 
 def run_fem(c, control: str, contact: str, tolerance: float, as_json: bool):
+    from granucol import mobilization
+
     with progress(disable=as_json) as bar:
         task = bar.add_task("FEM mobilization", total=None)
 
@@ -123,6 +122,9 @@ def mobilize_command(
     ] = None,
 ) -> None:
     """Mobilization stress and force: Janssen (eq 6.7 generalized) and FEM (Figs 6.16-6.21)."""
+    from granucol import mobilization
+    from granucol.io import hold_folder
+
     if ctx.invoked_subcommand is not None:
         return
     c = resolve_case(case, set_)
@@ -180,7 +182,7 @@ def _render(c, results: dict, outputs: Outputs) -> None:
         if name == "fem":
             extra = (f"  [{r['material']}, mesh {r['mesh'][0]} x {r['mesh'][1]}, "
                      f"{r['control']} control, force balance {r['force_balance_error']:.1e},"
-                     f" {r['steps']} steps, {r['newton_iterations']} Newton iterations, "
+                     f" {r['steps']} increments, {r['newton_iterations']} Newton iterations, "
                      f"{r['seconds']:.1f} s]")
         con.print(f"  {name:>14}: sigma_load = {r['sigma_load']:.6g} MPa, "
                   f"F_mob = {r['force']:.6g} N{extra}")
@@ -199,7 +201,8 @@ def _render(c, results: dict, outputs: Outputs) -> None:
 
 
 def _write_outputs(outputs: Outputs, c, results: dict, fem_result) -> None:
-    from granucol import figure_data
+    from granucol import figure_data, janssen, mobilization
+    from granucol.io import save_figure, write_csv, write_json
     from granucol.plots import janssen as jplots
     from granucol.plots import mobilization as mplots
 
@@ -254,8 +257,9 @@ def mobilize_study_command(
     ] = False,
 ) -> None:
     """Mobilization over a grid of case keys (Figs 6.20, 6.21), FEM with the Janssen lines."""
-    from granucol import studies
+    from granucol import mobilization, studies
     from granucol.cli.study import check_folder, option_names, warn
+    from granucol.io import hold_folder
 
     c = resolve_case(case, set_)
     with option_names():
@@ -286,8 +290,11 @@ def mobilize_study_command(
 
 def _finish_mobilize_study(c, method, grid, result, data, folder, as_json) -> None:
     """The Janssen lines, the dataset, the table and the figures of a mobilization study."""
-    from granucol import studies
+    import numpy as np
+
+    from granucol import mobilization, studies
     from granucol.cli.study import executor_line, failure_lines
+    from granucol.io import save_figure, write_netcdf
 
     samples = result.samples
 
@@ -319,7 +326,8 @@ def _finish_mobilize_study(c, method, grid, result, data, folder, as_json) -> No
     dataset_path = folder / f"mobilization_study_{method}.nc"
     csv_path = folder / f"mobilization_study_{method}.csv"
     payload = {"results": rows, "dataset": str(dataset_path), "csv": str(csv_path),
-               "executor": result.executor}
+               "executor": result.executor,
+               "executor_reason": getattr(result, "executor_reason", "")}
     write_netcdf(dataset_path, ds)
     studies.write_csv_table(csv_path, result, {"sigma_load_janssen": janssen_rows})
     for name, figure in figures.items():
@@ -360,6 +368,11 @@ def mobilize_fit_command(
     ] = None,
 ) -> None:
     """Fit the effective mu K (and support) to measured mobilization stresses."""
+    import numpy as np
+
+    from granucol import janssen, mobilization
+    from granucol.io import save_figure, write_json
+
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     data = mobilization.read_measurements(measurements, c.column.radius)

@@ -7,7 +7,6 @@ from typing import Annotated
 
 import typer
 
-from granucol import report
 from granucol.cli.application import app
 from granucol.cli.common import (
     DEFAULT_CASE,
@@ -21,7 +20,6 @@ from granucol.cli.common import (
     progress,
     resolve_case,
 )
-from granucol.io import write_json, write_text
 
 
 @app.command("report")
@@ -39,6 +37,9 @@ def report_command(
     ] = False,
 ) -> None:
     """Run the reference analyses and write report.html (every reproduced thesis figure)."""
+    from granucol import report
+    from granucol.io import write_json, write_text
+
     c = resolve_case(case, set_)
     if dem:
         from granucol.dem import load_lammps

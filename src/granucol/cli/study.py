@@ -24,7 +24,6 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.errors import InputError
-from granucol.io import hold_folder, write_netcdf
 
 study_app = typer.Typer(help="Sweeps, Monte Carlo and Sobol' sensitivity on Dask.",
                         no_args_is_help=True)
@@ -99,10 +98,13 @@ def _execute(kind, method, case, samples, folder, scheduler, workers, fresh, as_
     return result
 
 
+
 def executor_line(result: studies.StudyResult) -> str:
     """Where the samples ran: inline (this process) or on Dask."""
-    return f"samples computed {'inline' if result.executor == 'inline' else 'on Dask'}" \
-           f" (executor: {result.executor})"
+    where = "inline" if result.executor == "inline" else "on Dask"
+    reason = getattr(result, "executor_reason", "")
+    return f"samples computed {where} (executor: {result.executor})" + (
+        f": {reason}" if reason else "")
 
 
 def _seed(c, seed: int | None) -> int:
@@ -135,11 +137,14 @@ def failure_lines(result: studies.StudyResult, limit: int = 20) -> list[str]:
 
 def _finish(folder: Path, result: studies.StudyResult, payload: dict, as_json: bool,
             lines: list[str]) -> None:
+    from granucol.io import write_netcdf
+
     stem = f"study_{result.kind}_{result.method}"
     dataset_path, csv_path = folder / f"{stem}.nc", folder / f"{stem}.csv"
     dataset = result.to_dataset()  # everything is computed before the first file is written
     payload = {"results": result.rows(), "dataset": str(dataset_path), "csv": str(csv_path),
-               "executor": result.executor, **payload}
+               "executor": result.executor,
+               "executor_reason": getattr(result, "executor_reason", ""), **payload}
     write_netcdf(dataset_path, dataset)
     studies.write_csv_table(csv_path, result)
 
@@ -175,6 +180,8 @@ def sweep_command(
     seed: SeedOption = None,
 ) -> None:
     """Evaluate a method over the product grid of the varied keys."""
+    from granucol.io import hold_folder
+
     c = resolve_case(case, set_)
     _check_common(method, workers)
     with option_names():
@@ -211,6 +218,8 @@ def montecarlo_command(
     fresh: FreshOption = False,
 ) -> None:
     """Monte Carlo over the case's [uncertainty] distributions; reliability-based spring force."""
+    from granucol.io import hold_folder
+
     c = resolve_case(case, set_)
     _check_common(method, workers)
     if not 0 < probability < 1:
@@ -256,6 +265,8 @@ def sobol_command(
     fresh: FreshOption = False,
 ) -> None:
     """Sobol' first-order and total indices of the mobilization force (SALib)."""
+    from granucol.io import hold_folder
+
     c = resolve_case(case, set_)
     _check_common(method, workers)
     s = _seed(c, seed)

@@ -22,7 +22,6 @@ from granucol.cli.common import (
 )
 from granucol.cli.export import PenaltyOption, WedgeCorrectionOption
 from granucol.errors import InputError
-from granucol.io import write_json
 
 verify_app = command_group("verify", "Compare granucol with independent solvers.")
 
@@ -46,6 +45,7 @@ def calculix_command(
 ) -> None:
     """Run ccx on the elastic problems and compare (small meshes unless [mesh] sets them)."""
     from granucol.export import ContactSettings
+    from granucol.io import write_json
     from granucol.validation.calculix import DEFAULT_MESHES, ccx_executable, verify
 
     problems = tuple(problem or ("long-column", "mobilization"))

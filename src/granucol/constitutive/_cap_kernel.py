@@ -5,8 +5,10 @@
 :mod:`._kernel_cap` (:func:`update_cap`). The numpy functions (:mod:`.returns`,
 :mod:`.cap_integration`) are the reference: each compiled function is the one-point
 transcription of the one named in its docstring, with the same formulas in the same order,
-so that both paths agree to round-off; tests/test_constitutive_kernel.py holds them to 1e-10.
-A change of the return algorithm goes into both. Every point reports what happened to it in a
+so that both paths agree to round-off (the cap's local Newton iterates differently to the
+same root: see :mod:`._kernel_cap`); tests/test_constitutive_kernel.py and
+tests/test_constitutive_kernel_fem_states.py hold them to 1e-10. A change of the return
+algorithm goes into both. Every point reports what happened to it in a
 status bit field (``STATUS_*`` of :mod:`.base`; the model turns it into the signed status of
 its ``Update``).
 

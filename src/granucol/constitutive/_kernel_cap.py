@@ -1,10 +1,14 @@
 """Compiled (numba) point loops of the cap update (:class:`.plasticity.DruckerPragerCap`).
 
 Each function is the one-point transcription of the numpy function named in its docstring
-(:mod:`.returns`, :mod:`.cap_integration`), with the same formulas in the same order (the two
-places that differ at round-off are said where they are). The routing decisions (which
-return a point gets) are in :func:`_cap_point`, the prediction operator in
-:func:`_prediction`; the predictor, tangent assembly and cone return come from
+(:mod:`.returns`, :mod:`.cap_integration`), with the same formulas in the same order, except
+where said (round-off differences). The one algorithmic difference is the cap return's local
+Newton (:func:`_cap_return`): it iterates on a rescaled residual with the same root
+(:func:`_scaled_residual`), in 5.2 residual evaluations on average against the reference's
+6.8 on the cap points of the FE mobilization run, and takes the Jacobian from its last
+evaluation; its converged advance agrees with the reference to the common tolerance. The
+routing decisions (which return a point gets) are in :func:`_cap_point`, the prediction
+operator in :func:`_prediction`; the predictor, tangent assembly and cone return come from
 :mod:`._kernel_dp`. Loaded through :mod:`._cap_kernel`.
 """
 
@@ -28,7 +32,9 @@ from granucol.constitutive._kernel_dp import (
     _cone,
     _is_zero,
     _jit,
+    _jit_fused,
     _nanmax,
+    _store,
     _tangent,
     _trial,
     _voigt,
@@ -83,38 +89,32 @@ def _cap_residual(dX, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
     return r, dr, ok, dkappa, d, t, gam, den, rho, kp
 
 
-@_jit
-def _cap_solve(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit):
-    """:func:`.returns.cap_solve` for one point: ``(dX, converged)``."""
-    dL = 1.0 / (1.0 + R * alpha)
-    L_n = _L(X_n, alpha, k, R)
-    b0 = xi_tr - L_n
-    c0 = X_n - L_n
-    lo = 0.0
-    hi = _nanmax(b0 / dL, 0.0)
-    dX = 0.0
-    scale = _nanmax(abs(xi_tr) + t_tr, 1e-300)
-    e_n = np.exp(-D * X_n / 3.0)
-    converged = False
-    for _ in range(maxit):
-        r, dr, ok, _, _, _, _, _, _, _ = _cap_residual(dX, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
-        if not ok:
-            r = -math.inf
-        err = (abs(r) if ok else math.inf) / scale
-        collapsed = (hi - lo) <= 8.0 * EPS * _nanmax(abs(dX), 1e-300)
-        converged = (err <= NEWTON_TOL) or (collapsed and err <= STAGNATION_TOL)
-        if converged:
-            break
-        if ok and r > 0:
-            lo = dX
-        if (not ok) or r < 0:
-            hi = dX
-        step = -r / dr if (ok and dr != 0) else 0.0
-        new = dX + step
-        if (not ok) or not (new > lo) or not (new < hi) or not np.isfinite(new):
-            new = 0.5 * (lo + hi)
-        dX = new
-    return dX, converged
+@_jit_fused
+def _cap_tangent_data(xi_tr, t_tr, X_n, dX, dkappa, kp, d, t, gam, den, rho, dr, K, G, R, dL):
+    """The rest of :func:`.returns.cap_return` from the residual's values at ``dX``:
+    ``(xi, t, ratio, a00, a01, a10, a11, X)``."""
+    xi = xi_tr - 3.0 * K * dkappa
+    X = X_n + dX
+    R2 = R * R
+    # four reciprocals for the ten quotients of the reference (equal to round-off)
+    i_rs = 1.0 / (rho if rho > 0 else 1.0)
+    i_ds = 1.0 / (d if d > 0 else 1.0)
+    i_den = 1.0 / den
+    i_dr = 1.0 / (dr if dr != 0 else -1.0)
+    dt_dxitr = t * G * R2 * gam * i_ds * i_den
+    dt_dttr = i_den
+    dr_dxitr = (d + R2 * t * dt_dxitr) * i_rs
+    dr_dttr = R2 * t * dt_dttr * i_rs
+    dX_dxitr = -dr_dxitr * i_dr
+    dX_dttr = -dr_dttr * i_dr
+    dd = -3.0 * K * kp - dL
+    dgam = (kp / 3.0 - gam * dd) * i_ds
+    dt_dX = -t * G * R2 * dgam * i_den
+    dxi_dxitr = 1.0 - 3.0 * K * kp * dX_dxitr
+    dxi_dttr = -3.0 * K * kp * dX_dttr
+    dtt_dxitr = dt_dxitr + dt_dX * dX_dxitr
+    dtt_dttr = dt_dttr + dt_dX * dX_dttr
+    return xi, t, i_den, dxi_dxitr, -dxi_dttr, -dtt_dxitr, dtt_dttr, X
 
 
 @_jit
@@ -123,31 +123,116 @@ def _cap_jacobian(dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
     ``(xi, t, ratio, a00, a01, a10, a11, X)``."""
     dL = 1.0 / (1.0 + R * alpha)
     L_n = _L(X_n, alpha, k, R)
+    r, dr, ok, dkappa, d, t, gam, den, rho, dkap = _cap_residual(
+        dX, xi_tr - L_n, X_n - L_n, t_tr, np.exp(-D * X_n / 3.0), K, G, R, W, D, dL
+    )
+    return _cap_tangent_data(xi_tr, t_tr, X_n, dX, dkappa, dkap, d, t, gam, den, rho, dr,
+                             K, G, R, dL)  # fmt: skip
+
+
+@_jit_fused
+def _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
+    """The residual ``r`` of :func:`_cap_residual` divided by ``q = rho / d``:
+    ``(r / q, its derivative, valid, 1 / q, (1/q)', dkappa, kappa', d, den3)``. Not in the
+    reference; the same root.
+
+    ``r / q = d - a / q`` with ``a = c0 + (1 - dL) dX`` and ``q = sqrt(1 + R^2 (t/d)^2)``:
+    ``d`` is close to linear in dX (slope ``-(dL + 3K kappa')``) and ``a / q`` varies slowly,
+    so that Newton from dX = 0 converges in about 4 steps where on ``r`` (whose slope grows
+    2-3x towards the root, and whose first step overshoots to ``d < 0``, then bisected) it
+    takes 7-11. ``t / d = 3 t_tr / den3``, ``den3 = 3 d + G R^2 dkappa``, keeps it smooth
+    through ``d = 0`` (valid while ``den3 > 0``): an overshoot is a Newton point, not a
+    bisection. ``1 / q = den3 / S``, ``S = sqrt(den3^2 + 9 R^2 t_tr^2)``: one square root and
+    one division. ``em1 = expm1(-D dX / 3)`` (see :func:`_expm1_step`).
+    """
+    R2 = R * R
+    dkappa = -W * e_n * em1
+    kp = W * D / 3.0 * e_n * (1.0 + em1)
+    d = b0 - dL * dX - 3.0 * K * dkappa
+    dd = -3.0 * K * kp - dL
+    den3 = 3.0 * d + G * R2 * dkappa
+    if not den3 > 0.0:
+        return -math.inf, 0.0, False, 1.0, 0.0, dkappa, kp, d, den3
+    c2 = 9.0 * R2 * t_tr * t_tr
+    inv_s = 1.0 / math.sqrt(den3 * den3 + c2)
+    iq = den3 * inv_s
+    diq = (3.0 * dd + G * R2 * kp) * c2 * inv_s * inv_s * inv_s
+    a = c0 + (1.0 - dL) * dX
+    return d - a * iq, dd - (1.0 - dL) * iq - a * diq, True, iq, diq, dkappa, kp, d, den3
+
+
+@_jit_fused
+def _expm1_step(em1, x, x_total):
+    """``expm1(x_total)`` from ``em1 = expm1(x_total - x)``: for a small step ``x`` (all but
+    the first iterations, mostly) ``em1 + (1 + em1) expm1(x)`` with the series of
+    ``expm1(x)`` to ``x^7`` (relative error below 3e-19 for ``|x| < 0.01``) in place of a
+    call of ``expm1``."""
+    if abs(x) < 0.01:
+        series = x * (1.0 + x * (1.0 / 2.0 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (
+            1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0)))))))  # fmt: skip
+        return em1 + (1.0 + em1) * series
+    return np.expm1(x_total)
+
+
+@_jit_fused
+def _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3, K, G, R, dL,
+                   want_tangent):  # fmt: skip
+    """:func:`_cap_tangent_data` from the values of :func:`_scaled_residual` at the root
+    (``t = 3 d t_tr / den3``, ``rho = d q``, ``dr = q (r/q)' + (r/q) q'``); without
+    ``want_tangent`` only ``xi, t, ratio`` and ``X``."""
+    gam = dkappa / (3.0 * d)
+    den = 1.0 + G * R * R * gam
+    t = 3.0 * t_tr * d / den3
+    if not want_tangent:
+        return xi_tr - 3.0 * K * dkappa, t, 1.0 / den, 1.0, 0.0, 0.0, 1.0, X_n + dX
+    q = 1.0 / iq
+    dr = q * df - f * diq * q * q
+    return _cap_tangent_data(xi_tr, t_tr, X_n, dX, dkappa, kp, d, t, gam, den, d * q, dr,
+                             K, G, R, dL)  # fmt: skip
+
+
+@_jit_fused
+def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
+    """:func:`.returns.cap_return` (its local Newton :func:`.returns.cap_solve`) for one
+    point: ``(xi, t, ratio, a00, a01, a10, a11, X, converged)``.
+
+    The reference's bracket, safeguard and convergence test (on its residual ``r``, here
+    ``q`` times the scaled one, with ``d > 0``), Newton steps on the scaled residual of
+    :func:`_scaled_residual`: 4-5 evaluations on the mobilization run's cap points where the
+    reference takes 5-11 (its mean 6.8, this one's 5.2); the converged dX agrees to the
+    tolerance (~1e-14 of the trial stress). The Jacobian comes from the last evaluation.
+    """
+    dL = 1.0 / (1.0 + R * alpha)
+    L_n = _L(X_n, alpha, k, R)
     b0 = xi_tr - L_n
     c0 = X_n - L_n
-    r, dr, ok, dkappa, d, t, gam, den, rho, dkap = _cap_residual(
-        dX, b0, c0, t_tr, np.exp(-D * X_n / 3.0), K, G, R, W, D, dL
-    )
-    xi = xi_tr - 3.0 * K * dkappa
-    X = X_n + dX
-    R2 = R * R
-    rs = rho if rho > 0 else 1.0
-    ds = d if d > 0 else 1.0
-    dt_dxitr = t * G * R2 * gam / (ds * den)
-    dt_dttr = 1.0 / den
-    dr_dxitr = (d + R2 * t * dt_dxitr) / rs
-    dr_dttr = R2 * t * dt_dttr / rs
-    drs = dr if dr != 0 else -1.0
-    dX_dxitr = -dr_dxitr / drs
-    dX_dttr = -dr_dttr / drs
-    dd = -3.0 * K * dkap - dL
-    dgam = dkap / (3.0 * ds) - gam * dd / ds
-    dt_dX = -t * G * R2 * dgam / den
-    dxi_dxitr = 1.0 - 3.0 * K * dkap * dX_dxitr
-    dxi_dttr = -3.0 * K * dkap * dX_dttr
-    dtt_dxitr = dt_dxitr + dt_dX * dX_dxitr
-    dtt_dttr = dt_dttr + dt_dX * dX_dttr
-    return xi, t, 1.0 / den, dxi_dxitr, -dxi_dttr, -dtt_dxitr, dtt_dttr, X
+    lo = 0.0
+    hi = _nanmax(b0 / dL, 0.0)
+    dX = 0.0
+    scale = _nanmax(abs(xi_tr) + t_tr, 1e-300)
+    tol, stol = NEWTON_TOL * scale, STAGNATION_TOL * scale
+    e_n = np.exp(-D * X_n / 3.0) if X_n != 0.0 else 1.0
+    em1 = 0.0
+    for _ in range(maxit):
+        f, df, ok, iq, diq, dkappa, kp, d, den3 = _scaled_residual(dX, em1, b0, c0, t_tr, e_n,
+                                                                   K, G, R, W, D, dL)  # fmt: skip
+        # |r| = |f| / iq <= tol, or the bracket collapsed to round-off with a small residual
+        collapsed = (hi - lo) <= 8.0 * EPS * _nanmax(abs(dX), 1e-300)
+        if ok and d > 0.0 and (abs(f) <= tol * iq or (collapsed and abs(f) <= stol * iq)):
+            j = _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3,
+                               K, G, R, dL, want_tangent)  # fmt: skip
+            return j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], True
+        if ok and f > 0:
+            lo = dX
+        if (not ok) or f < 0:
+            hi = dX
+        new = dX - f / df if (ok and df != 0) else math.nan
+        if not (new > lo) or not (new < hi):  # also NaN
+            new = 0.5 * (lo + hi)
+        em1 = _expm1_step(em1, -D * (new - dX) / 3.0, -D * new / 3.0)
+        dX = new
+    j = _cap_jacobian(dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D)
+    return j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], False
 
 
 @_jit
@@ -200,7 +285,7 @@ def _corner(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
 
 
 @_jit
-def _cap_point(xi_tr, t_tr, X_n, K, G, E, alpha, k, R, W, D, maxit):
+def _cap_point(xi_tr, t_tr, X_n, K, G, E, alpha, k, R, W, D, maxit, want_tangent):
     """Routing of :func:`.cap_integration.integrate_cap` for one point:
     ``(xi, ratio, X, regime, status, (ratio, a00, a01, a10, a11))``.
 
@@ -242,9 +327,8 @@ def _cap_point(xi_tr, t_tr, X_n, K, G, E, alpha, k, R, W, D, maxit):
         )
         status |= STATUS_NEAR_CORNER | st
     elif on_cap:
-        dX, conv = _cap_solve(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit)
-        xi, t, ratio, a00, a01, a10, a11, X = _cap_jacobian(
-            dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D
+        xi, t, ratio, a00, a01, a10, a11, X, conv = _cap_return(
+            xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent
         )
         regime = REGIME_CAP
         if not conv:
@@ -261,8 +345,7 @@ def _prediction(xi_tr, t_tr, X_n, prev, regime, b, K, G, E, alpha, k, R, W, D):
     x_min = R * k
     if k == 0.0 and X_n <= x_min and xi_tr == 0.0 and t_tr == 0.0:
         tiny = 1e-12 * max(E, 1.0)
-        dX, _ = _cap_solve(tiny, 0.0, X_n, K, G, alpha, k, R, W, D, NEWTON_MAXIT)
-        j = _cap_jacobian(dX, tiny, 0.0, X_n, K, G, alpha, k, R, W, D)
+        j = _cap_return(tiny, 0.0, X_n, K, G, alpha, k, R, W, D, NEWTON_MAXIT, True)
         return (j[2], j[3], j[4], j[5], j[6]), STATUS_ORIGIN_TANGENT
     if t_tr > 0:
         if prev == REGIME_CONE:
@@ -278,7 +361,7 @@ def _prediction(xi_tr, t_tr, X_n, prev, regime, b, K, G, E, alpha, k, R, W, D):
 
 
 @_jit
-def cap_update(stress, state, dstrain, mode, maxit, K, G, E, alpha, k, R, W, D, C, w, m, P):
+def cap_update(stress, state, dstrain, mode, maxit, K, G, E, alpha, k, R, W, D, m, P):
     """:meth:`.plasticity.DruckerPragerCap._update_numpy` over all points:
     ``(stress_new, state_new, tangent, status bits)``; state columns ``eps_v_p, X, regime``.
     ``mode``: ``MODE_*`` (the tangent array is empty for ``MODE_NONE``); ``maxit``: the
@@ -291,32 +374,31 @@ def cap_update(stress, state, dstrain, mode, maxit, K, G, E, alpha, k, R, W, D, 
     status = np.zeros(npts, dtype=np.int64)
     s = np.empty(nc)
     n = np.empty(nc)
-    zero = np.zeros(nc)
+    zero = np.zeros((1, nc))
     for i in range(npts):
-        i1_tr, t_tr = _trial(stress[i], dstrain[i], C, w, s, n)
+        i1_tr, t_tr = _trial(stress, dstrain, i, i, K, G, s, n)
         X_n = _nanmax(state[i, 1], x_min)
         xi, ratio, X, regime, st, b = _cap_point(-i1_tr, t_tr, X_n, K, G, E, alpha, k, R, W, D,
-                                                 maxit)  # fmt: skip
+                                                 maxit, mode != MODE_NONE)  # fmt: skip
         i1 = -xi
-        for j in range(nc):
-            stress_new[i, j] = i1 * m[j] / 3.0 + ratio * s[j]
+        _store(stress_new, i, i1, ratio, s, m)
         state_new[i, 0] += (i1_tr - i1) / (3.0 * K)
         state_new[i, 1] = X
         state_new[i, 2] = regime
         if mode == MODE_PREDICTION:
             prev = int(state[i, 2])
-            if _is_zero(dstrain[i]):  # the return was at the start state already
+            if _is_zero(dstrain, i):  # the return was at the start state already
                 b, st_p = _prediction(-i1_tr, t_tr, X_n, prev, regime, b,
                                       K, G, E, alpha, k, R, W, D)  # fmt: skip
             else:
-                i10, t0 = _trial(stress[i], zero, C, w, s, n)
+                i10, t0 = _trial(stress, zero, i, 0, K, G, s, n)
                 _, _, _, regime0, _, b0 = _cap_point(-i10, t0, X_n, K, G, E, alpha, k, R, W,
-                                                     D, maxit)  # fmt: skip
+                                                     D, maxit, True)  # fmt: skip
                 b, st_p = _prediction(-i10, t0, X_n, prev, regime0, b0,
                                       K, G, E, alpha, k, R, W, D)  # fmt: skip
             st |= st_p
         if mode != MODE_NONE:
-            _tangent(n, m, P, b[0], b[1], b[2], b[3], b[4], K, G, tangent[i])
+            _tangent(n, m, P, b[0], b[1], b[2], b[3], b[4], K, G, tangent, i)
         status[i] = st
     return stress_new, state_new, tangent, status
 
@@ -327,5 +409,5 @@ def update_cap(mat, stress, state, dstrain, tangent="consistent"):
     p = mat.cap
     return cap_update(
         stress, state, dstrain, MODES[tangent], int(mat.local_maxit), mat.K, mat.G, mat.E,
-        p.alpha, p.k, p.R, p.W, p.D, *_voigt(mat.K, mat.G, stress.shape[-1]),
+        p.alpha, p.k, p.R, p.W, p.D, *_voigt(stress.shape[-1]),
     )  # fmt: skip

@@ -126,6 +126,9 @@ class MaterialBase(ABC):
 
     name: str = "material"
     state_names: tuple[str, ...] = ("regime",)
+    #: True when every update's tangent is :meth:`elastic_tangent` whatever the state and
+    #: increment (linear elasticity): an FE code may then assemble its stiffness once
+    constant_tangent: bool = False
 
     @property
     def n_state(self) -> int:

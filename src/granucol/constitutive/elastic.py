@@ -74,6 +74,7 @@ class LinearElastic(MaterialBase):
 
     name = "elastic"
     state_names = ("regime",)
+    constant_tangent = True
 
     def __init__(self, E: float, nu: float):
         self.params = ElasticParameters(float(E), float(nu))

@@ -13,6 +13,10 @@ element matrices into the fixed ``data`` array with :func:`numpy.bincount`.
 
 from __future__ import annotations
 
+import importlib
+import os
+from types import ModuleType
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -25,6 +29,17 @@ from granucol.fem.elements import (
 from granucol.fem.mesh import Mesh
 
 TWO_PI = 2.0 * np.pi
+
+
+def kernel() -> ModuleType | None:
+    """The compiled stiffness loop (:mod:`._kernel_assembly`), or None for the numpy
+    reference (numba missing, or ``GRANUCOL_NUMBA=0`` as for the material updates)."""
+    if os.environ.get("GRANUCOL_NUMBA", "1").strip().lower() in ("0", "false", "no", "off"):
+        return None
+    try:
+        return importlib.import_module("granucol.fem._kernel_assembly")
+    except ImportError:
+        return None
 
 
 class Assembler:
@@ -67,6 +82,7 @@ class Assembler:
         self.dofs[:, 1::2] = 2 * mesh.elements + 1
         self.n_dofs = mesh.n_dofs
         self._build_pattern()
+        self._build_strain_operator()
 
     # ------------------------------------------------------------ pattern
     def _build_pattern(self) -> None:
@@ -107,6 +123,17 @@ class Assembler:
         indptr[1:] = np.cumsum(np.repeat(2 * deg, 2))
         self._indptr = indptr.astype(np.int32)
 
+    def _build_strain_operator(self) -> None:
+        """The strain operator as one sparse matrix (n_qp * 4, n_dofs) and its transpose:
+        strains and internal forces are then two sparse products, not einsums over B."""
+        ne, nq, nc, nd = self.B.shape
+        rows = np.broadcast_to(np.arange(ne * nq * nc).reshape(ne, nq, nc, 1), self.B.shape)
+        cols = np.broadcast_to(self.dofs[:, None, None, :], self.B.shape)
+        keep = self.B != 0.0
+        shape = (ne * nq * nc, self.n_dofs)
+        self._strain_op = sp.csr_matrix((self.B[keep], (rows[keep], cols[keep])), shape=shape)
+        self._strain_op_t = self._strain_op.T.tocsr()
+
     def matrix(self, data: np.ndarray) -> sp.csr_matrix:
         """CSR matrix on the fixed pattern from element matrices (ne, nd, nd)."""
         values = np.bincount(self._scatter, weights=data.ravel(), minlength=self._nnz)
@@ -117,17 +144,29 @@ class Assembler:
     # ------------------------------------------------------------ fields
     def strain(self, u: np.ndarray) -> np.ndarray:
         """Strain at every integration point, (ne * nq, 4) in (rr, zz, tt, rz)."""
-        ue = u[self.dofs]  # (ne, nd)
-        return np.einsum("eqia,ea->eqi", self.B, ue).reshape(-1, 4)
+        return (self._strain_op @ u).reshape(-1, 4)
 
     def internal_force(self, stress: np.ndarray) -> np.ndarray:
         """f_int = sum_e int B^T sigma dV (N), from stresses (ne * nq, 4)."""
-        s = stress.reshape(self.B.shape[0], self.nq, 4)
-        fe = np.einsum("eqia,eqi,eq->ea", self.B, s, self.weights)
-        return np.bincount(self.dofs.ravel(), weights=fe.ravel(), minlength=self.n_dofs)
+        weighted = stress.reshape(-1, 4) * self.weights.reshape(-1, 1)
+        return self._strain_op_t @ weighted.ravel()
 
-    def stiffness(self, tangent: np.ndarray) -> sp.csr_matrix:
-        """K = sum_e int B^T D B dV from tangents (ne * nq, 4, 4)."""
+    def stiffness(self, tangent: np.ndarray, compiled: bool = True) -> sp.csr_matrix:
+        """K = sum_e int B^T D B dV from tangents (ne * nq, 4, 4).
+
+        ``compiled``: by the numba loop where numba is installed (importing numba costs
+        about 0.5 s: a stiffness assembled once is cheaper in numpy).
+        """
+        compiled = kernel() if compiled else None
+        if compiled is None:
+            return self.stiffness_reference(tangent)
+        D = np.ascontiguousarray(tangent, dtype=float).reshape(-1, 4, 4)
+        data = compiled.stiffness_data(self.B, self.weights, D, self._scatter, self._nnz)
+        return sp.csr_matrix((data, self._indices.copy(), self._indptr.copy()),
+                             shape=(self.n_dofs,) * 2)
+
+    def stiffness_reference(self, tangent: np.ndarray) -> sp.csr_matrix:
+        """:meth:`stiffness` in numpy: element matrices by einsum, scattered by bincount."""
         ne, nq = self.B.shape[0], self.nq
         D = tangent.reshape(ne, nq, 4, 4)
         DB = D @ self.B  # (ne, nq, 4, nd)

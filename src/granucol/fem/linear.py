@@ -60,10 +60,13 @@ def solve(A: sp.spmatrix, b: np.ndarray, name: str = "superlu", symmetric: bool 
     # keeps the pattern), so the minimum-degree ordering of A^T + A with a weak
     # diagonal-pivoting threshold fills in half as much as COLAMD and factors
     # three times faster (50 x 350 Q4: 0.15 s against 0.48 s, benchmarks/bench_fem.py).
+    # SuperLU factors CSC: the CSR arrays of A are the CSC arrays of A^T, so A^T is
+    # factored (no conversion) and the transposed system solved.
+    transposed = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape[::-1])
     lu = spla.splu(
-        A.tocsc(),
+        transposed,
         permc_spec="MMD_AT_PLUS_A",
         diag_pivot_thresh=0.01,
         options={"SymmetricMode": symmetric},
     )
-    return lu.solve(b)
+    return lu.solve(b, trans="T")

@@ -13,12 +13,13 @@ exhausted iteration budget, non-finite values, a singular matrix) raises
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
+from granucol.errors import ConvergenceError
 from granucol.fem import linear
 from granucol.fem.contact import ContactLaw, WallSet
 from granucol.fem.state import SLIP, NewtonFailure, SolverOptions, SolverState
@@ -33,6 +34,22 @@ class Increment:
     iterations: int
     residuals: list[float]
     g: np.ndarray  # f_int - f_ext at the solution: the reactions in its constrained rows
+
+
+@dataclass(frozen=True)
+class IncrementLog:
+    """One increment tried: its load parameter, the free residual norm (N) of every iterate,
+    the force scale of the stopping test (N) and whether it converged."""
+
+    t_start: float
+    t: float
+    residuals: list[float]
+    force_scale: float
+    converged: bool
+
+    @property
+    def iterations(self) -> int:
+        return max(len(self.residuals) - 1, 0)
 
 
 @dataclass(frozen=True)
@@ -116,12 +133,44 @@ def _converged(opts: SolverOptions, rnorm: float, f_ref: float, lin: _Linearizat
 
 
 def increment(system: System, opts: SolverOptions, start: SolverState, t: float) -> Increment:
-    """Equilibrium at load parameter ``t`` from the converged ``start`` (raises NewtonFailure)."""
+    """Equilibrium at load parameter ``t`` from the converged ``start`` (raises NewtonFailure).
+
+    Counted in ``system.counters``: the increment, each Newton iteration and material update,
+    and a failure (any :class:`~granucol.errors.ConvergenceError`).
+    """
+    counters = system.counters
+    counters.increments += 1
+    trace = _Trace()
+    try:
+        inc = _newton(system, opts, start, t, trace)
+    except ConvergenceError:
+        counters.failed_increments += 1
+        trace.log(system, start, t, converged=False)
+        raise
+    trace.log(system, start, t, converged=True)
+    return inc
+
+
+@dataclass
+class _Trace:
+    """The residual norms of an increment's iterates and the last force scale."""
+
+    residuals: list[float] = field(default_factory=list)
+    force_scale: float = 0.0
+
+    def log(self, system: System, start: SolverState, t: float, converged: bool) -> None:
+        if system.increment_log is not None:
+            system.increment_log.append(IncrementLog(start.t, t, list(self.residuals),
+                                                     self.force_scale, converged))
+
+
+def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
+            trace: _Trace) -> Increment:  # fmt: skip
     law = system.contact_for(start, opts)
     k = system.merit_scale(start)
     u = start.u.copy()
     wset = law.initial_set(start)
-    residuals: list[float] = []
+    residuals = trace.residuals
     f_ext = system.f_ext(t)
     # the first iterate is the converged start (a zero increment): the material's prediction
     ev = system.evaluate(u, start, t, "prediction")
@@ -133,6 +182,7 @@ def increment(system: System, opts: SolverOptions, start: SolverState, t: float)
         f_ref = max(float(np.linalg.norm(f_ext)), float(np.linalg.norm(ev.f_int)),
                     float(np.linalg.norm(ev.g[lin.mask])), *lin.force_norms)  # fmt: skip
         residuals.append(rnorm)
+        trace.force_scale = f_ref
         if not changed and _converged(opts, rnorm, f_ref, lin, u, roundoff):
             reversed_set = law.reverse(u, wset, start)
             if reversed_set is None:
@@ -143,7 +193,8 @@ def increment(system: System, opts: SolverOptions, start: SolverState, t: float)
             break
         if ev.tangent is None:  # a backtracked line-search point: its tangent now
             ev = system.evaluate(u, start, t)
-        K = system.asm.stiffness(system.newton_tangent(ev.tangent, opts))
+        system.counters.newton_iterations += 1
+        K = system.stiffness(ev.tangent, opts)
         law.add_tangent(K.data, u, ev.g, wset, start)
         du = solve_linear(system, K, lin, symmetric=not np.any(wset.status == SLIP))
 
@@ -151,6 +202,8 @@ def increment(system: System, opts: SolverOptions, start: SolverState, t: float)
             # the full step (taken most often) with its tangent; backtracked points with
             # stresses only (the accepted one gets its tangent below)
             u_a = u + a * du if a != 1.0 else u + du
+            if a != 1.0:
+                system.counters.line_search_trials += 1
             ev_a = system.evaluate(u_a, start, t, "consistent" if a == 1.0 else "none")
             lin_a = _linearize(system, law, u_a, ev_a, wset, start, t)
             return _merit(k, float(np.linalg.norm(lin_a.residual[~lin_a.mask])), lin_a.du_c), (

@@ -8,6 +8,7 @@ increment (a checkpoint, or the start of the next stage of a load history);
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -89,6 +90,33 @@ class SolverOptions:
     tangent_floor: float = 1e-4
     tangent: str = "material"
     tangent_step: float = 1e-8
+
+
+@dataclass
+class SolverCounters:
+    """What a system's solves actually ran: every increment tried (converged or cut back,
+    bisection probes included), Newton iterations (one Newton matrix factorized and solved
+    each), material updates and the line-search trials among them.
+
+    A :class:`~granucol.fem.system.System` owns one; stages of a load history share one.
+    """
+
+    increments: int = 0
+    failed_increments: int = 0
+    newton_iterations: int = 0
+    material_updates: int = 0
+    line_search_trials: int = 0
+
+    def copy(self) -> SolverCounters:
+        return dataclasses.replace(self)
+
+    def since(self, before: SolverCounters) -> SolverCounters:
+        """The counts from ``before`` (an earlier copy) to now."""
+        return SolverCounters(*(getattr(self, f.name) - getattr(before, f.name)
+                                for f in dataclasses.fields(self)))
+
+    def to_dict(self) -> dict[str, int]:
+        return dataclasses.asdict(self)
 
 
 @dataclass

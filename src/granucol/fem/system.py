@@ -21,7 +21,14 @@ from granucol.fem.assembly import Assembler
 from granucol.fem.contact import ContactLaw, WallDofs, contact_law
 from granucol.fem.fingerprint import fingerprint_components, fingerprint_hash
 from granucol.fem.problem import Problem
-from granucol.fem.state import STICK, NewtonFailure, SolverOptions, SolverState
+from granucol.fem.state import (
+    OPEN,
+    STICK,
+    NewtonFailure,
+    SolverCounters,
+    SolverOptions,
+    SolverState,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,10 +85,15 @@ class System:
         linear_solver: str = "auto",
         tangent: str = "material",
         tangent_step: float = 1e-8,
+        counters: SolverCounters | None = None,
     ):
         if tangent not in ("material", "numerical"):
             raise ValueError(f"tangent must be 'material' or 'numerical', got {tangent!r}")
         self.tangent_mode = tangent
+        #: what the solves on this system ran (shared by the stages of a load history)
+        self.counters = counters if counters is not None else SolverCounters()
+        #: where a list, every increment tried appends an IncrementLog (ABAQUS's .msg file)
+        self.increment_log: list | None = None
         self.tangent_step = float(tangent_step)
         self.problem = problem
         self.mesh = mesh = problem.mesh
@@ -114,6 +126,11 @@ class System:
                                 self.is_dirichlet, self.face_uz)  # fmt: skip
         self._d_el = np.asarray(problem.material.elastic_tangent(4), dtype=float)
         self._d_el_norm = float(np.abs(self._d_el).max())
+        # a material whose tangent never changes (linear elasticity): its stiffness is
+        # assembled once, on first use, and only copied for each Newton matrix
+        self._constant_tangent = (bool(getattr(problem.material, "constant_tangent", False))
+                                  and tangent == "material")
+        self._k_constant = None
         self.c_scale, self.k_scale = self._scales()
         self.contact: ContactLaw = contact_law(self.wall, self.dofs, self.c_scale, self.asm,
                                                self.diag_pos)  # fmt: skip
@@ -136,7 +153,7 @@ class System:
         """
         start = self.initial_state(scaled=False)
         _, _, tangent = self._update(start, np.zeros((self.asm.n_qp, 4)), "prediction")
-        K0 = self.asm.stiffness(tangent)
+        K0 = self.asm.stiffness(tangent, compiled=False)  # once: not worth loading numba
         diag = np.abs(K0.diagonal())
         k = float(np.mean(diag)) if diag.size else 0.0
         c = float(np.mean(K0.diagonal()[self.wr])) if self.wall_nodes.size else 0.0
@@ -188,7 +205,18 @@ class System:
         return fingerprint_hash(self.fingerprint_components(path, options))
 
     def initial_state(self, scaled: bool = True) -> SolverState:
-        """The state before the first increment (initial stresses, the wall stuck)."""
+        """The state before the first increment: the initial stresses and the first guess
+        of the wall's active set.
+
+        The guess is "stuck", except for a stress-free column of a material with a
+        constant tangent (linear elasticity) with a face that holds u_z, which presses on
+        no wall node yet and starts open: the 50 x 350 long column then converges in 4
+        Newton iterations instead of 6. Without such a face the open wall would leave the
+        column its axial rigid-body motion (a singular first Newton matrix: the
+        force-controlled mobilization); an elasto-plastic cohesionless column keeps the
+        stuck guess too: started open, Newton can wander to the stress-free apex (the cap
+        uniaxial test with a numerical tangent converged to zero stress).
+        """
         mat = self.problem.material
         nq = self.asm.n_qp
         stress = (
@@ -197,6 +225,11 @@ class System:
             else np.array(self.problem.initial_stress, dtype=float).reshape(nq, 4)
         )
         nw = self.wall_nodes.size
+        status = np.full(nw, STICK, dtype=np.int64)
+        p = self.problem
+        held = p.top.holds_uz or p.bottom.holds_uz
+        if self._constant_tangent and held and p.initial_stress is None:
+            status[self.dofs.normal_free & self.dofs.tangent_free] = OPEN
         return SolverState(
             t=0.0,
             u=np.zeros(self.n_dofs),
@@ -204,7 +237,7 @@ class System:
             state=np.asarray(mat.initial_state(nq), dtype=float),
             lam_n=np.zeros(nw),
             lam_t=np.zeros(nw),
-            status=np.full(nw, STICK, dtype=np.int64),
+            status=status,
             slip=np.zeros(nw),
             c_scale=self.c_scale if scaled else 0.0,
             k_scale=self.k_scale if scaled else 0.0,
@@ -221,7 +254,8 @@ class System:
         needed (``Evaluation.tangent`` is then None). A point whose local integration failed
         raises :class:`NewtonFailure`: the increment is cut back, never accepted.
         """
-        deps = self.asm.strain(u) - self.asm.strain(start.u)
+        deps = self.asm.strain(u - start.u)  # the strain is linear in u
+        self.counters.material_updates += 1
         stress, state, d = self._update(start, deps, tangent)
         if not (np.all(np.isfinite(stress)) and (d is None or np.all(np.isfinite(d)))):
             raise NewtonFailure("material update returned non-finite values")
@@ -232,7 +266,8 @@ class System:
         """The material update from ``start`` by ``deps`` with the tangent the options ask for."""
         material = self.problem.material
         numerical = self.tangent_mode == "numerical" and tangent != "none"
-        up = material.update(start.stress, start.state, deps, "none" if numerical else tangent)
+        asked = "none" if (numerical or self._constant_tangent) else tangent
+        up = material.update(start.stress, start.state, deps, asked)
         if np.any(failed(up.status)):
             bad = np.flatnonzero(failed(up.status))
             raise NewtonFailure(
@@ -240,6 +275,8 @@ class System:
                 f"(first: point {bad[0]}, status {int(up.status[bad[0]])})"
             )
         d = up.tangent
+        if self._constant_tangent and tangent != "none":  # one (4, 4) for every point
+            d = np.broadcast_to(self._d_el, (deps.shape[0], *self._d_el.shape))
         if numerical:
             # forward differences of the update itself: the algorithmic tangent of any
             # material, e.g. one that returns only a continuum tangent (cap-thesis)
@@ -251,6 +288,19 @@ class System:
                 sj = material.update(start.stress, start.state, dj, "none").stress
                 d[:, :, j] = (sj - up.stress) / h
         return up.stress, up.state, d
+
+    def stiffness(self, tangent: np.ndarray, opts: SolverOptions):
+        """The material stiffness of a Newton matrix (a new CSR matrix: callers add to it).
+
+        Assembled from :meth:`newton_tangent`, or copied from the one assembled at the first
+        call for a material with a constant tangent.
+        """
+        if not self._constant_tangent:
+            return self.asm.stiffness(self.newton_tangent(tangent, opts))
+        if self._k_constant is None:  # once: numpy, not worth loading numba for
+            self._k_constant = self.asm.stiffness(self.newton_tangent(tangent, opts),
+                                                  compiled=False)
+        return self._k_constant.copy()
 
     def newton_tangent(self, tangent: np.ndarray, opts: SolverOptions) -> np.ndarray:
         """The tangent for the Newton matrix: a floor where it vanishes.

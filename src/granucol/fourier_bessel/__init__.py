@@ -67,42 +67,61 @@ Modules
 - :mod:`.improvement` the K(z) iteration of Fig 3.13 (:func:`improve`)
 """
 
-from granucol.fourier_bessel.error_analysis import (
-    eigenfunctions,
-    error_study,
-    mu_close,
-    series_errors,
-)
-from granucol.fourier_bessel.fields import (
-    FIELDS,
-    STRESS_FIELDS,
-    FourierBesselSolution,
-    solve,
-)
-from granucol.fourier_bessel.improvement import (
-    K_RATIO_FLOOR,
-    REGRESSION_TERMS,
-    Improvement,
-    Iteration,
-    KProfile,
-    KRegression,
-    fit_k_regression,
-    improve,
-    janssen_sigma_z_of_K,
-)
-from granucol.fourier_bessel.problem import (
-    MAX_TERMS,
-    FourierBesselProblem,
-    check_terms,
-    from_case,
-    series_memory,
-)
-from granucol.fourier_bessel.series import (
-    alphas,
-    cosine_coefficients,
-    janssen_shear,
-    janssen_shear_coefficients,
-)
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from granucol._lazy import lazy_names
+
+if TYPE_CHECKING:
+    from granucol.fourier_bessel.error_analysis import (
+        eigenfunctions,
+        error_study,
+        mu_close,
+        series_errors,
+    )
+    from granucol.fourier_bessel.fields import (
+        FIELDS,
+        STRESS_FIELDS,
+        FourierBesselSolution,
+        solve,
+    )
+    from granucol.fourier_bessel.improvement import (
+        K_RATIO_FLOOR,
+        REGRESSION_TERMS,
+        Improvement,
+        Iteration,
+        KProfile,
+        KRegression,
+        fit_k_regression,
+        improve,
+        janssen_sigma_z_of_K,
+    )
+    from granucol.fourier_bessel.problem import (
+        MAX_TERMS,
+        FourierBesselProblem,
+        check_terms,
+        from_case,
+        series_memory,
+    )
+    from granucol.fourier_bessel.series import (
+        alphas,
+        cosine_coefficients,
+        janssen_shear,
+        janssen_shear_coefficients,
+    )
+
+# each name is imported from its submodule on first use (granucol._lazy)
+__getattr__, __dir__ = lazy_names(__name__, {
+    "error_analysis": ["eigenfunctions", "error_study", "mu_close", "series_errors"],
+    "fields": ["FIELDS", "STRESS_FIELDS", "FourierBesselSolution", "solve"],
+    "improvement": [
+        "K_RATIO_FLOOR", "REGRESSION_TERMS", "Improvement", "Iteration", "KProfile", "KRegression",
+        "fit_k_regression", "improve", "janssen_sigma_z_of_K",
+    ],
+    "problem": ["MAX_TERMS", "FourierBesselProblem", "check_terms", "from_case", "series_memory"],
+    "series": ["alphas", "cosine_coefficients", "janssen_shear", "janssen_shear_coefficients"],
+})
 
 __all__ = [
     "FIELDS",

@@ -45,6 +45,13 @@ class HistoryRun:
     top_after: float = 0.0  # the top stress left for the test (MPa)
     bottom_after: float | None = None  # the far-end bottom stress in the test (None: held)
     on_step: Callable[[Increment], None] | None = None
+    counters: Any = None  # granucol.fem.SolverCounters shared by every stage and the push
+
+    def __post_init__(self) -> None:
+        if self.counters is None:
+            from granucol.fem import SolverCounters
+
+            self.counters = SolverCounters()
 
     @property
     def held(self) -> bool:
@@ -69,7 +76,7 @@ class HistoryRun:
         scale = 1e-6 * area * max(c.history.preload, c.loading.support,
                                   c.material.unit_weight * c.column.length, 1e-6 * c.material.E)
         return StageSystem(self.problem(top, bottom, body_ramp), extra=extra, offset=offset,
-                           force_scale=scale)
+                           force_scale=scale, counters=self.counters)
 
     def offset_of(self, nodes: np.ndarray) -> np.ndarray:
         """The current axial displacements of ``nodes`` (a platen put on where they are)."""

@@ -76,7 +76,7 @@ def history_mobilization(case, control: str = "displacement", contact: str = "ex
                                            f"'{failed.name}' beyond {100 * reached:.3g} % of "
                                            "its load change",
                                    solver_message=failed.message,
-                                   push=None, push_steps=[],
+                                   push=None, push_steps=[], solver=run.counters.to_dict(),
                                    seconds=time.perf_counter() - start_time, **common)
     if stress_free_and_unheld(case, run):
         # nothing left in the column and nothing on its far end: the column slides at once
@@ -89,7 +89,8 @@ def history_mobilization(case, control: str = "displacement", contact: str = "ex
     fem = _push_result(case, run, onset, control, area, common)
     fem.seconds = time.perf_counter() - start_time
     return HistoryMobilization(held=True, failed_stage=None, message="", push=fem,
-                               push_steps=onset.steps, seconds=fem.seconds, **common)
+                               push_steps=onset.steps, seconds=fem.seconds,
+                               solver=run.counters.to_dict(), **common)
 
 
 def _check_options(control: str, contact: str, tolerance: float) -> None:

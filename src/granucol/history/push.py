@@ -2,8 +2,8 @@
 
 The platen is put on the loaded end where it is after the history (``down``: the top,
 ``up``: the bottom). The onset of rigid sliding is bracketed by growing increments and
-located by bisection on the platen displacement, as in
-:func:`granucol.mobilization.fem_mobilization`.
+located as in :func:`granucol.mobilization.fem_mobilization`
+(:mod:`granucol.mobilization.onset`).
 """
 
 from __future__ import annotations
@@ -12,11 +12,10 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from granucol.errors import ConvergenceError
 from granucol.history.driver import HistoryRun, detached
 from granucol.history.stages import Increment, record, stage_start
-from granucol.mobilization.fem_result import RIGID_RATIO
 from granucol.mobilization.janssen import janssen_estimate
+from granucol.mobilization.onset import bracket_sliding, locate_sliding
 
 __all__ = ["PUSH_STAGE", "Onset", "Push", "onset_scale", "push_to_onset", "slides_at_once",
            "stress_free_and_unheld"]
@@ -93,58 +92,22 @@ class Onset:
 
 def push_to_onset(run: HistoryRun, rough_platen: bool, tolerance: float, d_guess: float,
                   on_step=None) -> Onset:
-    """Drive the platen to the onset of rigid sliding (bracket, then bisection)."""
+    """Drive the platen to the onset of rigid sliding (:mod:`granucol.mobilization.onset`)."""
     push = Push(run, rough_platen)
-    steps, bracket, newton = _bracket(push, d_guess, on_step)
-    (lo_step, _), (hi_step, hi_inc) = bracket
-    a, b = lo_step.t, hi_step.t
-    floor = tolerance * b  # an onset at the start (a column that slides at once) ends here
-    best = (hi_step, hi_inc)
-    lo_state = lo_step.state
-    while (b - a) > tolerance * b and b > floor:
-        mid = 0.5 * (a + b)
-        reached = push.advance(lo_state, mid)[-1]
-        probe = push.advance(reached.state, mid + tolerance * b)[-1]
-        r_mid, r_probe = push.record(reached), push.record(probe)
-        newton += reached.iterations + probe.iterations
-        if push.velocity_ratio(r_mid, r_probe) >= RIGID_RATIO:
-            b, best = mid, (reached, r_mid)
-        else:
-            a, lo_state = mid, reached.state
-    onset_step, onset = best
-    after = push.advance(onset_step.state, onset_step.t + tolerance * max(b, floor))[-1]
-    rigid = push.velocity_ratio(onset, push.record(after))
-    return Onset(push, onset_step, onset, steps, (a, b), rigid, newton + after.iterations)
-
-
-def _bracket(push: Push, d_guess: float, on_step):
-    """Growing platen increments until the far end moves with the loaded end.
-
-    Returns the increments, the (step, record) pairs before and after the onset, and the
-    Newton iterations spent.
-    """
-    length = push.run.case.column.length
+    before = push.system.counters.copy()
     first = push.start_step()
-    trail = [(first, push.record(first))]
-    steps: list[Increment] = [trail[0][1]]
-    newton = 0
-    dt = d_guess / 10
-    while trail[-1][0].t < 0.5 * length:
-        try:
-            new = push.advance(trail[-1][0].state, trail[-1][0].t + dt, dt)
-        except ConvergenceError as exc:
-            raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
-        for s in new:
-            inc = push.record(s)
-            trail.append((s, inc))
-            steps.append(inc)
-            newton += s.iterations
-            if on_step is not None:
-                on_step(inc)
-        if push.velocity_ratio(trail[-2][1], trail[-1][1]) >= RIGID_RATIO:
-            return steps, (trail[-2], trail[-1]), newton
-        dt = min(dt * 1.5, 4 * d_guess)
-    raise ConvergenceError("the column did not slide within a displacement of L / 2")
+    steps: list[Increment] = [push.record(first)]
+
+    def seen(step, inc: Increment) -> None:
+        steps.append(inc)
+        if on_step is not None:
+            on_step(inc)
+
+    lo, hi = bracket_sliding(push, first, d_guess, 0.5 * push.run.case.column.length, seen)
+    found = locate_sliding(push, lo, hi, tolerance)
+    ran = push.system.counters.since(before)
+    return Onset(push, found.step, found.record, steps, found.bracket, found.rigid_ratio,
+                 ran.newton_iterations)
 
 
 def slides_at_once(run: HistoryRun, rough_platen: bool) -> Onset:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -33,6 +33,8 @@ class HistoryMobilization:
     material: str
     control: str = "displacement"
     solver_message: str = ""
+    # what the whole history and push ran (granucol.fem.SolverCounters.to_dict)
+    solver: dict[str, int] = field(default_factory=dict)
 
     # the attributes of FemMobilization that studies, the CLI and the plots read
     @property
@@ -52,6 +54,8 @@ class HistoryMobilization:
 
     @property
     def newton_iterations(self) -> int:
+        if self.solver:
+            return self.solver["newton_iterations"]
         total = sum(s.newton_iterations for s in self.stages)
         return total + (self.push.newton_iterations if self.push is not None else 0)
 
@@ -108,6 +112,8 @@ class HistoryMobilization:
         out.update({
             "force_balance_error": self.force_balance_error,
             "newton_iterations": self.newton_iterations,
+            **({"steps": self.solver["increments"], "solver": dict(self.solver)}
+               if self.solver else {}),
             "seconds": self.seconds,
             "held": self.held,
             "history": self.history_rows(),

@@ -36,6 +36,7 @@ from granucol.janssen.column import (
     SpringDesign,
     column_from_case,
     profile,
+    profile_values,
     spring_design,
 )
 from granucol.janssen.formulas import (
@@ -71,6 +72,7 @@ __all__ = [
     "mobilization_stress",
     "overflow_field",
     "profile",
+    "profile_values",
     "sigma_r",
     "sigma_z",
     "spring_design",

@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from granucol.errors import InputError
 from granucol.janssen.formulas import Direction, k_value, mobilization_stress
@@ -76,6 +75,8 @@ def mobilization_bounds(
         except InputError as exc:  # mu and K come from the ranges here: name the range
             field = range_fields.get(exc.field or "", exc.field)
             raise InputError(exc.message, field=field) from None
+
+    from scipy.optimize import minimize_scalar  # here, not at import: keeps start-up fast
 
     values = np.array([value(m, k) for m, k, _ in params])
     out = {}

@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 from granucol.errors import InputError
 from granucol.janssen.formulas import (
@@ -72,6 +71,8 @@ class JanssenColumn:
         if z_end == z_start:
             return np.full_like(z_eval, value)
         order = np.argsort(z_eval) if z_end > z_start else np.argsort(-z_eval)
+        from scipy.integrate import solve_ivp  # only for a variable K or mu: keeps start-up fast
+
         scale = max(abs(value), self.unit_weight * self.radius, 1e-300)
         solution = solve_ivp(
             self._rhs(sign),
@@ -157,6 +158,8 @@ class JanssenColumn:
         )
 
     def _spring_general(self, min_stress: float, length: float) -> float:
+        from scipy.optimize import brentq
+
         z = np.linspace(0.0, length, 401)
 
         def margin(top: float) -> float:
@@ -189,6 +192,8 @@ class JanssenColumn:
         if below.size == 0:
             return math.inf
         i = below[0]
+        from scipy.optimize import brentq
+
         return float(brentq(lambda d: float(self.sigma_z(d, top_stress)) - min_stress,
                             z[i - 1], z[i], xtol=1e-12))
 
@@ -231,15 +236,23 @@ def column_from_case(case) -> JanssenColumn:
     return JanssenColumn(case.column.radius, K, case.wall.mu, case.material.unit_weight)
 
 
-def profile(case, z: ArrayLike | None = None, points: int = 101):
-    """sigma_z, sigma_r, tau_w along the depth as an xarray Dataset (Fig 2.9)."""
-    import xarray as xr
-
+def profile_values(case, z: ArrayLike | None = None, points: int = 101) -> dict[str, Any]:
+    """The arrays of :func:`profile` (``z``, ``sigma_z``, ``sigma_r``, ``tau_w``) and ``K``,
+    without xarray (a command that only prints them starts faster)."""
     column = column_from_case(case)
     z = np.linspace(0.0, case.column.length, points) if z is None else np.asarray(z, float)
     s_z = column.sigma_z(z, case.loading.surcharge)
     s_r = column.K_at(z) * s_z
     t_w = column.mu_at(s_r) * s_r
+    return {"z": z, "sigma_z": s_z, "sigma_r": s_r, "tau_w": t_w, "K": column.K}
+
+
+def profile(case, z: ArrayLike | None = None, points: int = 101):
+    """sigma_z, sigma_r, tau_w along the depth as an xarray Dataset (Fig 2.9)."""
+    import xarray as xr
+
+    values = profile_values(case, z, points)
+    z, s_z, s_r, t_w = values["z"], values["sigma_z"], values["sigma_r"], values["tau_w"]
     attrs = {"units": "MPa", "sign_convention": "compression-positive"}
     return xr.Dataset(
         {
@@ -248,7 +261,7 @@ def profile(case, z: ArrayLike | None = None, points: int = 101):
             "tau_w": ("z", t_w, {**attrs, "long_name": "wall shear stress (eq 2.14)"}),
         },
         coords={"z": ("z", z, {"units": "mm", "long_name": "depth below the top"})},
-        attrs={"K": column.K, "mu": case.wall.mu, "radius_mm": case.column.radius,
+        attrs={"K": values["K"], "mu": case.wall.mu, "radius_mm": case.column.radius,
                "surcharge_MPa": case.loading.surcharge,
                "unit_weight_N_per_mm3": case.material.unit_weight, "case": case.name},
     )

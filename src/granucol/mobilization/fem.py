@@ -3,9 +3,10 @@
 A column R x L on the frictional tube wall carries the support stress at the far end and
 is pushed at the loaded end until it slides. Two ways to find the onset:
 
-- displacement control: a rigid platen drives the loaded end; growing increments bracket
-  the onset of rigid sliding (:func:`_bracket_sliding`), a bisection on the platen
-  displacement locates it (:func:`_bisect_sliding`);
+- displacement control: the support stress is applied first, the platen held
+  (:meth:`MobilizationRun.supported_start`); then a rigid platen drives the loaded end,
+  growing increments bracket the onset of rigid sliding and the stick margins of the wall
+  locate it (:mod:`granucol.mobilization.onset`);
 - force control (the thesis's procedure): the loaded-end stress is raised until no
   equilibrium exists (:func:`_bracket_equilibrium`), a bisection on that stress locates the
   last stress with a converged solution (:func:`_bisect_equilibrium`).
@@ -31,6 +32,7 @@ from granucol.mobilization.fem_result import (
     FemStep,
 )
 from granucol.mobilization.janssen import janssen_estimate
+from granucol.mobilization.onset import bracket_sliding, locate_sliding
 
 __all__ = ["MOBILIZATION_MESH", "RIGID_RATIO", "FemMobilization", "FemStep", "MobilizationRun",
            "fem_mobilization"]
@@ -65,6 +67,72 @@ class MobilizationRun:
                                ramp_body_force=False)
         self.system = System(self.problem)
         self.area = math.pi * case.column.radius**2
+
+    def supported_start(self):
+        """The state with the support stress (and the weight) on, the platen still held.
+
+        The support is ramped in its own stage before the platen moves: applied at once
+        together with the first platen increment, the first increment of a cap column fails
+        and is cut back (150 x 50: five times, half of the run). A stage that does not
+        converge within two increments (a soft column under a small support, whose
+        stress-free start has no stiffness to speak of) is given up: the run then starts
+        from the stress-free state and the support acts with the first platen increment.
+        """
+        from granucol.fem import OPEN, Face, LoadPath, Problem, SolverOptions, System, iter_solve
+
+        p = self.problem
+        start = self.system.initial_state()
+        push, hold = (p.top, p.bottom) if self.direction == "down" else (p.bottom, p.top)
+        if not (hold.pressure or p.body_force):
+            return start
+        held = Face.platen(0.0, rough=push.rough)
+        ramped = Face.traction(hold.pressure, rough=hold.rough, ramp=True)
+        top, bottom = (held, ramped) if self.direction == "down" else (ramped, held)
+        stage = Problem(mesh=p.mesh, material=p.material, wall=p.wall, top=top, bottom=bottom,
+                        body_force=p.body_force, ramp_body_force=True)
+        system = System(stage, counters=self.system.counters)
+        path = LoadPath(t_end=1.0, dt=0.5, dt_max=1.0, dt_min=0.125, growth=2.0,
+                        easy_iterations=25)
+        # the active set starts open: a stress-free column presses on no wall node. From
+        # the initial guess "stuck" the whole wall switches in the first iteration and the
+        # line search creeps (18 iterations, 29 trials; 225 mm on 75 x 4 does not converge);
+        # from "open" it takes 9 and none (8 on 75 x 4)
+        stage_start = start.copy()
+        stage_start.status[system.dofs.normal_free] = OPEN
+        try:
+            last = list(iter_solve(stage, path, SolverOptions(rescue_iterations=0),
+                                   start=stage_start, system=system))[-1]
+        except ConvergenceError:
+            return start
+        state = last.state.copy()
+        state.t, state.dt, state.step = 0.0, 0.0, 0
+        return state
+
+    def reversed_wall(self, state):
+        """The supported state as the start of the push: its slipping wall nodes stuck.
+
+        The support pushed the column towards the held platen; the platen now drives it
+        the other way, so the wall's slip reverses. Started as slipping (the active-set
+        guess a converged state hands the next increment) the first push increment slips
+        the old way, converges, and must reverse through stick (18 iterations on the
+        reference case); started stuck, it takes 13. Only the initial guess of the active
+        set changes, not the state.
+        """
+        from granucol.fem import SLIP, STICK
+
+        out = state.copy()
+        out.status[(out.status == SLIP) & self.system.dofs.tangent_free] = STICK
+        return out
+
+    def start_step(self, state):
+        """A state as a step of the push (no increment: its reactions only)."""
+        from granucol.fem import StepResult
+
+        g = self.system.evaluate(state.u, state, state.t, "none").g
+        reactions = self.system.reactions(g, state, state.t)
+        return StepResult(step=state.step, t=state.t, dt=0.0, state=state, iterations=0,
+                          residuals=[], reactions=reactions,
+                          force_balance_error=reactions["force_balance_error"])
 
     def record(self, step) -> FemStep:
         from granucol.fem import SLIP
@@ -105,20 +173,21 @@ class MobilizationRun:
 
 @dataclass
 class Trace:
-    """The steps a run reports and the Newton iterations it spent (bisection included)."""
+    """The steps a run reports (its load-displacement curve)."""
 
     on_step: Callable[[FemStep], None] | None = None
     steps: list[FemStep] = field(default_factory=list)
-    newton: int = 0
 
     def emit(self, run: MobilizationRun, step) -> FemStep:
         """Record a step of the loading (not of a bisection probe) and report it."""
         rec = run.record(step)
-        self.newton += step.iterations
+        self.add(rec)
+        return rec
+
+    def add(self, rec: FemStep) -> None:
         if self.on_step is not None:
             self.on_step(rec)
         self.steps.append(rec)
-        return rec
 
 
 @dataclass
@@ -146,15 +215,17 @@ def fem_mobilization(
     at the loaded end (``down``: top, Fig 6.16; ``up``: bottom with the
     support as a weight on top, Fig 4.14, the unit weight switched on).
 
-    ``control = "displacement"``: a rigid platen drives the loaded end; the
-    column is mobilized when it moves as a rigid body, the far end as fast as
-    the loaded end (velocity ratio >= 0.995 over a probe increment). The
-    onset is bracketed by the adaptive loading and located by bisection on
-    the platen displacement to ``tolerance`` (relative); F_mob is the loaded
-    end reaction there. ``control = "force"``: the thesis's procedure, the
-    loaded-end stress is raised until no equilibrium exists, bracketed by
-    bisection between the last stress with and the first without a
-    converged solution. Both give the same force (tests).
+    ``control = "displacement"``: the support stress is applied with the
+    platen held, then a rigid platen drives the loaded end; the column is
+    mobilized when it moves as a rigid body, the far end as fast as the loaded
+    end (velocity ratio >= 0.995 over a probe increment). The onset is
+    bracketed by the adaptive loading and located on the platen displacement
+    to ``tolerance`` (relative; :func:`granucol.mobilization.onset.locate_sliding`);
+    F_mob is the loaded end reaction there. The result's ``solver`` counts
+    everything the run solved (:class:`granucol.fem.SolverCounters`).
+    ``control = "force"``: the thesis's procedure, the loaded-end stress is
+    raised until no equilibrium exists, bracketed by bisection between the
+    last stress with and the first without a converged solution. Both give the same force (tests).
     """
     start_time = time.perf_counter()
     if not 0 < tolerance < 0.1:
@@ -167,60 +238,21 @@ def fem_mobilization(
     run = MobilizationRun(case, control, contact, rough_platen)
     sigma_j = janssen_estimate(case)
     trace = Trace(on_step)
-    state = run.system.initial_state()
     if control == "displacement":
         E, nu = case.material.E, case.material.nu
         M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+        supported = run.start_step(run.supported_start())
+        trace.add(run.record(supported))
+        first = run.start_step(run.reversed_wall(supported.state))
         # first increments of about a tenth of the elastic estimate of the onset displacement
-        lo, hi = _bracket_sliding(run, trace, state, sigma_j * case.column.length / M)
-        onset = _bisect_sliding(run, trace, lo, hi, tolerance)
+        lo, hi = bracket_sliding(run, first, sigma_j * case.column.length / M,
+                                 0.5 * case.column.length, lambda s, rec: trace.add(rec))
+        found = locate_sliding(run, lo, hi, tolerance)
+        onset = Onset(found.step.state, found.record, found.bracket, found.rigid_ratio)
     else:
-        good, a, b = _bracket_equilibrium(run, trace, state, sigma_j)
+        good, a, b = _bracket_equilibrium(run, trace, run.system.initial_state(), sigma_j)
         onset = _bisect_equilibrium(run, trace, good, a, b, tolerance)
     return _result(run, trace, onset, time.perf_counter() - start_time)
-
-
-def _bracket_sliding(run: MobilizationRun, trace: Trace, state, d_guess: float):
-    """Displacement control: grow the platen increments until the far end moves as fast as
-    the loaded end. Returns the (state, record) pairs on either side of the onset."""
-    dt = d_guess / 10
-    history = [(state, None)]
-    t = 0.0
-    while t < 0.5 * run.case.column.length:
-        try:
-            new_steps = run.advance(history[-1][0], t + dt, dt)
-        except ConvergenceError as exc:
-            raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
-        for s in new_steps:
-            history.append((s.state, trace.emit(run, s)))
-        t = history[-1][0].t
-        if len(history) >= 3 and history[-2][1] is not None:
-            if run.velocity_ratio(history[-2][1], history[-1][1]) >= RIGID_RATIO:
-                return history[-3], history[-2]
-        dt = min(dt * 1.5, 4 * d_guess)
-    raise ConvergenceError("the column did not slide within a displacement of L / 2")
-
-
-def _bisect_sliding(run: MobilizationRun, trace: Trace, lo, hi, tolerance: float) -> Onset:
-    """Displacement control: bisect the platen displacement between a state that deforms
-    and one that slides, each judged by the velocity ratio over a probe increment."""
-    lo_state = lo[0]
-    a, b = lo_state.t, hi[0].t
-    probe = tolerance * b
-    best = hi
-    while (b - a) > tolerance * b:
-        mid = 0.5 * (a + b)
-        reached = run.advance(lo_state, mid)[-1]
-        probe_step = run.advance(reached.state, mid + probe)[-1]
-        r_mid, r_probe = run.record(reached), run.record(probe_step)
-        trace.newton += reached.iterations + probe_step.iterations
-        if run.velocity_ratio(r_mid, r_probe) >= RIGID_RATIO:
-            b, best = mid, (reached.state, r_mid)
-        else:
-            a, lo_state = mid, reached.state
-    onset_state, onset = best
-    after = run.advance(onset_state, onset_state.t + probe)[-1]
-    return Onset(onset_state, onset, (a, b), run.velocity_ratio(onset, run.record(after)))
 
 
 def _bracket_equilibrium(run: MobilizationRun, trace: Trace, state, sigma_j: float):
@@ -264,7 +296,6 @@ def _bisect_equilibrium(run: MobilizationRun, trace: Trace, good, a: float, b: f
             b = mid
             continue
         good, a = reached[-1].state, mid
-        trace.newton += sum(s.iterations for s in reached)
     return Onset(good, None, (a, b), float("nan"))
 
 
@@ -296,7 +327,8 @@ def _result(run: MobilizationRun, trace: Trace, onset: Onset, seconds: float
         wall={k: wall[k] for k in ("z", "sigma_r", "tau", "status", "slip", "u_z",
                                     "normal_force", "friction_force")},
         loading_surface={"r": loaded["r"], "sigma_z": loaded["sigma_z"]},
-        newton_iterations=trace.newton, seconds=seconds,
+        newton_iterations=run.system.counters.newton_iterations, seconds=seconds,
+        solver=run.system.counters.to_dict(),
         material=getattr(run.material, "name", type(run.material).__name__),
         mesh=(run.mesh.nr, run.mesh.nz),
         loaded_corner_friction=reactions[f"{loaded_end}_corner_friction"])

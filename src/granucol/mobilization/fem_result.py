@@ -7,7 +7,7 @@ importing the driver back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 __all__ = ["MOBILIZATION_MESH", "RIGID_RATIO", "FemMobilization", "FemStep"]
@@ -56,6 +56,9 @@ class FemMobilization:
     # wall friction at the loaded face's corner wall node (N): part of ``force`` (the platen
     # pushes that node against it) and of the wall friction
     loaded_corner_friction: float = 0.0
+    # what the run actually ran (granucol.fem.SolverCounters.to_dict): every increment tried
+    # (converged, cut back, bisection probes), Newton iterations, material updates
+    solver: dict[str, int] = field(default_factory=dict)
 
     def curve(self) -> dict[str, list[float]]:
         return {
@@ -84,7 +87,11 @@ class FemMobilization:
             "wall": self.wall,
             "loading_surface": self.loading_surface,
             "newton_iterations": self.newton_iterations,
-            "steps": len(self.steps),
+            # every increment run (failed ones and bisection probes included), as
+            # newton_iterations counts every iteration; the curve has curve_points states
+            "steps": self.solver.get("increments", len(self.steps)),
+            "curve_points": len(self.steps),
+            "solver": dict(self.solver),
             "seconds": self.seconds,
             "material": self.material,
             "mesh": list(self.mesh),

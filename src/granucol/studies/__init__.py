@@ -19,44 +19,72 @@ Modules: :mod:`~granucol.studies.methods` (the registry), :mod:`~granucol.studie
 SALib, xarray nor Dask.
 """
 
-from granucol.studies.designs import (
-    Marginal,
-    correlation_matrix,
-    marginals,
-    montecarlo_samples,
-    sobol_problem,
-    sobol_samples,
-)
-from granucol.studies.executors import INLINE_BELOW_S, default_workers
-from granucol.studies.methods import (
-    METHODS,
-    OUTPUT_UNITS,
-    StudyMethod,
-    check_method,
-    method_function,
-    packing_seed,
-    seed_key,
-)
-from granucol.studies.results import (
-    KEY_UNITS,
-    StudyResult,
-    csv_header,
-    key_units,
-    write_csv_table,
-)
-from granucol.studies.running import evaluate_sample, run_study
-from granucol.studies.samples import (
-    MAX_SAMPLES,
-    MAX_SEED,
-    Sample,
-    check_samples,
-    check_seed,
-    parse_vary,
-    sample_seed,
-    sweep_samples,
-)
-from granucol.studies.statistics import quantile_with_ci, sobol_indices, summary
-from granucol.studies.store import read_record
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from granucol._lazy import lazy_names
+
+if TYPE_CHECKING:
+    from granucol.studies.designs import (
+        Marginal,
+        correlation_matrix,
+        marginals,
+        montecarlo_samples,
+        sobol_problem,
+        sobol_samples,
+    )
+    from granucol.studies.executors import INLINE_BELOW_S, default_workers
+    from granucol.studies.methods import (
+        METHODS,
+        OUTPUT_UNITS,
+        StudyMethod,
+        check_method,
+        method_function,
+        packing_seed,
+        seed_key,
+    )
+    from granucol.studies.results import (
+        KEY_UNITS,
+        StudyResult,
+        csv_header,
+        key_units,
+        write_csv_table,
+    )
+    from granucol.studies.running import evaluate_sample, run_study
+    from granucol.studies.samples import (
+        MAX_SAMPLES,
+        MAX_SEED,
+        Sample,
+        check_samples,
+        check_seed,
+        parse_vary,
+        sample_seed,
+        sweep_samples,
+    )
+    from granucol.studies.statistics import quantile_with_ci, sobol_indices, summary
+    from granucol.studies.store import read_record
+
+# each name is imported from its submodule on first use (granucol._lazy)
+__getattr__, __dir__ = lazy_names(__name__, {
+    "designs": [
+        "Marginal", "correlation_matrix", "marginals", "montecarlo_samples", "sobol_problem",
+        "sobol_samples",
+    ],
+    "executors": ["INLINE_BELOW_S", "default_workers"],
+    "methods": [
+        "METHODS", "OUTPUT_UNITS", "StudyMethod", "check_method", "method_function",
+        "packing_seed", "seed_key",
+    ],
+    "results": ["KEY_UNITS", "StudyResult", "csv_header", "key_units", "write_csv_table"],
+    "running": ["evaluate_sample", "run_study"],
+    "samples": [
+        "MAX_SAMPLES", "MAX_SEED", "Sample", "check_samples", "check_seed", "parse_vary",
+        "sample_seed", "sweep_samples",
+    ],
+    "statistics": ["quantile_with_ci", "sobol_indices", "summary"],
+    "store": ["read_record"],
+})
 
 __all__ = [
     "INLINE_BELOW_S", "KEY_UNITS", "MAX_SAMPLES", "MAX_SEED", "METHODS", "OUTPUT_UNITS",

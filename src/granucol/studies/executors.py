@@ -1,38 +1,59 @@
-"""Where a study's samples run: inline, on Dask, or inline until a Dask cluster is up.
+"""Where a study's samples run: inline, on Dask, or here and on Dask workers together.
 
 ``auto`` (the default without a scheduler address) runs the first sample inline and
-times it, importing Dask meanwhile on the idle cores when that sample takes a while. When
-the rest would take less than :data:`INLINE_BELOW_S` inline, the study stays inline.
-Otherwise one ``LocalCluster`` is started and runs all the remaining samples of the call.
-On Linux its worker processes are forked from this process, which has granucol imported
-already, so a worker is ready in a fraction of a second instead of the seconds a fresh
-interpreter needs to import numpy, scipy and granucol. The fork happens while no other
-thread of this process computes: forking in the middle of a BLAS call can deadlock the
-child, which is why the cluster is not started in the background while samples run.
+times it, importing Dask meanwhile on the idle cores when that sample takes a while. With
+``workers`` computing processes (default: the cores), :func:`decide` estimates the work
+left per process; when it is below :data:`STARTUP_S`, what a cluster costs to start, the
+study stays inline and says so. Otherwise a ``LocalCluster`` of ``workers - 1`` worker
+processes starts and this process keeps computing: it and the workers take the remaining
+samples from one queue (each worker holds one sample at a time), so ``workers`` processes
+compute and the cores are not oversubscribed, and no core idles while the cluster starts.
+
+On Linux the workers are forked from this process, which has granucol (and the method's
+compiled kernels) loaded already, so a worker is ready in a fraction of a second instead
+of the seconds a fresh interpreter needs to import numpy, scipy and granucol. Forking in
+the middle of a computation of another thread (a BLAS call, a compilation holding a lock)
+can deadlock the child, so this process computes nothing from the decision until the
+workers have been forked (a fraction of a second); their start-up then overlaps the
+samples computed here.
 """
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import logging
 import multiprocessing
 import os
+import queue
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from granucol.errors import InputError
 
-#: stay inline when the remaining samples would take less than this inline (seconds)
-INLINE_BELOW_S = 2.0
+#: what a LocalCluster costs to start, in seconds of one process (Dask's import, about
+#: 0.5-0.6 s, and a forked worker's start, 0.2-0.4 s, measured on 2 shared cores)
+STARTUP_S = 1.0
+#: the same rule for two processes, in seconds of inline work left (kept for callers)
+INLINE_BELOW_S = 2 * STARTUP_S
 #: import Dask in the background once the first sample has run this long (seconds)
 SPECULATIVE_IMPORT_S = 0.3
 
 Evaluate = Callable[[int], dict[str, Any]]  # index of a sample -> its result record
 Record = Callable[[int, dict[str, Any]], None]
-Submit = Callable[[Any, Sequence[int]], dict[Any, int]]  # (client, indices) -> future: index
+Submit = Callable[[Any], Callable[[int], Any]]  # client -> (index -> its future)
+
+
+@dataclass(frozen=True)
+class Ran:
+    """Where the samples of a call ran (``"inline"`` or ``"dask"``) and why."""
+
+    executor: str
+    reason: str
 
 
 def default_workers() -> int:
@@ -40,10 +61,31 @@ def default_workers() -> int:
                else (os.cpu_count() or 1))
 
 
-def run_inline(todo: Sequence[int], evaluate: Evaluate, record: Record) -> str:
+def run_inline(todo: Sequence[int], evaluate: Evaluate, record: Record,
+               reason: str = "inline requested") -> Ran:
     for i in todo:
         record(i, evaluate(i))
-    return "inline"
+    return Ran("inline", reason)
+
+
+def decide(first_s: float, remaining: int, processes: int,
+           startup_s: float = STARTUP_S) -> tuple[bool, str]:
+    """Whether ``processes`` processes pay for a cluster, and why (a sentence).
+
+    ``first_s``: the measured time of the first sample; ``remaining``: samples left. A
+    cluster pays when the work left per process exceeds its start-up cost.
+    """
+    if processes < 2:
+        return False, "1 worker: inline"
+    if remaining < 1:
+        return False, "no sample left after the first: inline"
+    per_process = first_s * remaining / processes
+    head = (f"{remaining} samples left at {first_s:.2g} s each, {per_process:.2g} s per "
+            f"process on {processes}")
+    if per_process < startup_s:
+        return False, f"{head}: less than the ~{startup_s:g} s a cluster takes to start, inline"
+    return True, (f"{head}: more than the ~{startup_s:g} s a cluster takes to start, this "
+                  f"process and {processes - 1} Dask worker{'s' if processes > 2 else ''}")
 
 
 def _start_method() -> str | None:
@@ -51,6 +93,34 @@ def _start_method() -> str | None:
     if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods():
         return "fork"
     return None
+
+
+class _Forks:
+    """Counts the forks of this process (``os.register_at_fork``), so that the main thread
+    can wait, computing nothing, until a cluster's workers have been forked."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.changed = threading.Condition()
+        if hasattr(os, "register_at_fork"):
+            os.register_at_fork(after_in_parent=self._forked, after_in_child=self._reset)
+
+    def _forked(self) -> None:
+        with self.changed:
+            self.count += 1
+            self.changed.notify_all()
+
+    def _reset(self) -> None:  # a lock another thread held at the fork stays held: renew
+        self.changed = threading.Condition()
+
+    def wait(self, since: int, n: int, done: threading.Event) -> None:
+        """Until ``n`` forks after count ``since`` happened, or ``done`` is set."""
+        with self.changed:
+            while self.count - since < n and not done.is_set():
+                self.changed.wait(0.05)
+
+
+FORKS = _Forks()
 
 
 @contextlib.contextmanager
@@ -93,40 +163,142 @@ def gather(futures: dict[Any, int], record: Record) -> None:
 
 
 def run_dask(todo: Sequence[int], submit: Submit, record: Record, scheduler: str | None,
-             workers: int | None) -> str:
+             workers: int | None) -> Ran:
+    """Every sample on Dask: the scheduler at an address, or a new LocalCluster."""
     with dask_client(scheduler, workers) as client:
-        gather(submit(client, list(todo)), record)
-    return "dask"
+        one = submit(client)
+        gather({one(i): i for i in todo}, record)
+    where = (f"the Dask scheduler at {scheduler}" if scheduler is not None else
+             f"a LocalCluster of {workers or default_workers()} workers")
+    return Ran("dask", f"executor dask requested: {len(todo)} samples on {where}")
 
 
 def _import_dask() -> None:
-    import dask.distributed  # noqa: F401  (about a second, on an idle core)
+    import dask.distributed  # noqa: F401  (about half a second, on an idle core)
 
 
 def run_auto(todo: Sequence[int], evaluate: Evaluate, submit: Submit, record: Record,
-             workers: int | None, inline_below_s: float = INLINE_BELOW_S,
-             on_warning: Callable[[str], None] | None = None) -> str:
-    """The first sample inline; the rest inline when that is cheaper, else on a new cluster."""
+             workers: int | None, startup_s: float | None = None,
+             on_warning: Callable[[str], None] | None = None) -> Ran:
+    """The first sample inline; the rest inline when a cluster does not pay (:func:`decide`),
+    else here and on ``workers - 1`` Dask workers from one queue (:class:`SharedQueue`)."""
     n = workers or default_workers()
     if n < 2 or len(todo) < 2:
-        return run_inline(todo, evaluate, record)
+        return run_inline(todo, evaluate, record, "1 worker: inline" if n < 2 else
+                          f"{len(todo)} sample{'s' if len(todo) != 1 else ''} to compute: "
+                          "inline")
     importer = threading.Timer(SPECULATIVE_IMPORT_S, _import_dask)
     importer.daemon = True
     importer.start()
     start = time.perf_counter()
     record(todo[0], evaluate(todo[0]))
-    rest = list(todo[1:])
+    first_s = time.perf_counter() - start
     importer.cancel()
-    if (time.perf_counter() - start) * len(rest) < inline_below_s:
-        return run_inline(rest, evaluate, record)
-    if importer.is_alive():
-        importer.join()
-    with contextlib.ExitStack() as stack:
-        try:  # forked here, while no other thread of this process computes
-            client = stack.enter_context(dask_client(None, n))
-        except Exception as exc:  # no cluster on this machine: the study still runs
-            if on_warning is not None:
-                on_warning(f"the Dask cluster did not start ({exc}): running inline")
-            return run_inline(rest, evaluate, record)
-        gather(submit(client, rest), record)
-    return "dask"
+    rest = list(todo[1:])
+    parallel, reason = decide(first_s, len(rest), n,
+                              STARTUP_S if startup_s is None else startup_s)
+    if not parallel:
+        return run_inline(rest, evaluate, record, reason)
+    shared = SharedQueue(rest, evaluate, submit, record, n - 1)
+    shared.run()
+    if shared.error is not None:  # no cluster on this machine: the study still ran
+        if on_warning is not None:
+            on_warning(f"the Dask cluster did not start ({shared.error}): ran inline")
+        return Ran("inline", f"the Dask cluster did not start ({shared.error}): inline")
+    return Ran("dask", f"{reason}; {shared.inline} computed here, {shared.remote} on the "
+                       "workers")
+
+
+class SharedQueue:
+    """The remaining samples, computed by this process and ``workers`` Dask workers of a
+    new LocalCluster: each takes the next sample from one queue when it is free (a worker
+    holds one sample at a time). This process computes from the moment the workers have
+    been forked; the cluster is started in a thread and closed when every sample is in."""
+
+    def __init__(self, todo: Sequence[int], evaluate: Evaluate, submit: Submit,
+                 record: Record, workers: int) -> None:
+        self.pending = collections.deque(todo)
+        self.evaluate, self.submit, self.record, self.workers = evaluate, submit, record, workers
+        self.lock = threading.Lock()
+        self.finished: queue.Queue[tuple[int, Any]] = queue.Queue()
+        self.submitted = self.inline = self.remote = 0
+        self.error: Exception | None = None
+        self.started = threading.Event()
+        self._one: Callable[[int], Any] | None = None
+        self._stack = contextlib.ExitStack()
+
+    def _take(self) -> int | None:
+        with self.lock:
+            return self.pending.popleft() if self.pending else None
+
+    def _feed(self) -> None:
+        """Hand the next pending sample to the cluster (a worker is free)."""
+        with self.lock:
+            if not self.pending or self._one is None:
+                return
+            i = self.pending.popleft()
+            self.submitted += 1
+            one = self._one
+        try:
+            future = one(i)
+        except Exception:  # the client is closing: this process computes it instead
+            with self.lock:
+                self.submitted -= 1
+                self.pending.appendleft(i)
+            return
+        future.add_done_callback(lambda f, i=i: self._done(i, f))
+
+    def _done(self, i: int, future: Any) -> None:  # in Dask's callback thread
+        self.finished.put((i, future))
+        self._feed()
+
+    def _start(self) -> None:  # in a thread of its own, while this process computes
+        try:
+            client = self._stack.enter_context(dask_client(None, self.workers))
+            one = self.submit(client)
+            with self.lock:
+                self._one = one
+            for _ in range(self.workers):
+                self._feed()
+        except Exception as exc:  # noqa: BLE001  (no cluster here: everything runs inline)
+            self.error = exc
+        finally:
+            self.started.set()
+
+    def _collect(self, timeout: float) -> bool:
+        """Record one sample a worker finished; False when none came within ``timeout``."""
+        try:
+            i, future = self.finished.get(timeout=timeout) if timeout > 0 else \
+                self.finished.get_nowait()
+        except queue.Empty:
+            return False
+        self.record(i, future.result())
+        self.remote += 1
+        return True
+
+    def run(self) -> None:
+        forks = FORKS.count
+        starter = threading.Thread(target=self._start, name="granucol-cluster-start",
+                                   daemon=True)
+        starter.start()
+        if _start_method() == "fork":  # compute nothing while the workers are forked
+            FORKS.wait(forks, self.workers, self.started)
+        try:
+            while True:
+                while self._collect(0):
+                    pass
+                i = self._take()
+                if i is not None:
+                    self.record(i, self.evaluate(i))
+                    self.inline += 1
+                    continue
+                with self.lock:
+                    busy = self.submitted - self.remote
+                if busy == 0:
+                    break
+                self._collect(0.05)
+        finally:
+            with self.lock:  # after an error nothing more is handed out
+                self.pending.clear()
+            starter.join()
+            self._stack.close()

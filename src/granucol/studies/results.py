@@ -50,6 +50,7 @@ class StudyResult:
     seed: int
     extra: dict[str, Any] = field(default_factory=dict)
     executor: str = "inline"  # "inline" or "dask": where the computed samples ran
+    executor_reason: str = ""  # why there (the rule of granucol.studies.executors.decide)
 
     @property
     def output_names(self) -> list[str]:

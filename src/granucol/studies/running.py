@@ -66,15 +66,19 @@ def run_study(
     fresh: bool = False,
     on_warning: Callable[[str], None] | None = None,
     executor: str = "auto",
+    on_note: Callable[[str], None] | None = None,
 ) -> StudyResult:
     """Evaluate every sample, resuming from ``store`` and computing only what is missing.
 
-    ``scheduler``: None -> this process and, when it pays, an in-process LocalCluster
-    with ``workers`` processes (default: the machine's cores); ``"inline"`` ->
+    ``scheduler``: None -> this process and, when it pays, ``workers - 1`` worker
+    processes of an in-process LocalCluster, ``workers`` computing processes in all
+    (default: the machine's cores; ``executor="dask"``: ``workers`` Dask workers and this
+    process only coordinates); ``"inline"`` ->
     sequentially in this process; otherwise the address of an existing Dask scheduler.
     ``executor`` (with no address): ``"auto"`` decides as described in
     :mod:`granucol.studies.executors`, ``"inline"`` or ``"dask"`` force one; the result's
-    ``executor`` says where the samples ran. ``fresh``: ignore the stored samples and
+    ``executor`` says where the samples ran and ``executor_reason`` why; ``on_note`` is
+    told the same in one line (for stderr). ``fresh``: ignore the stored samples and
     recompute (and overwrite) every one. A stored record that cannot be read back as this
     sample's result (truncated, garbage, another sample's) is recomputed; ``on_warning``
     is told why.
@@ -104,17 +108,21 @@ def run_study(
     def evaluate(i: int) -> dict[str, Any]:
         return evaluate_sample(method, base, samples[i].overrides, samples[i].seed)
 
-    def submit(client: Any, indices: Sequence[int]) -> dict[Any, int]:
+    def submit(client: Any) -> Callable[[int], Any]:
         base_future = client.scatter(base, broadcast=True)
-        return {client.submit(evaluate_sample, method, base_future, samples[i].overrides,
-                              samples[i].seed, key=f"granucol-{method}-{i}-{samples[i].seed}",
-                              pure=True): i for i in indices}
+        return lambda i: client.submit(
+            evaluate_sample, method, base_future, samples[i].overrides, samples[i].seed,
+            key=f"granucol-{method}-{i}-{samples[i].seed}", pure=True)
 
-    if not todo or scheduler == "inline" or executor == "inline":
-        ran = executors.run_inline(todo, evaluate, record)
+    if not todo:
+        ran = executors.Ran("inline", "every sample was stored: nothing to compute")
+    elif scheduler == "inline" or executor == "inline":
+        ran = executors.run_inline(todo, evaluate, record, "inline requested")
     elif scheduler is not None or executor == "dask":
         ran = executors.run_dask(todo, submit, record, scheduler, workers)
     else:
         ran = executors.run_auto(todo, evaluate, submit, record, workers, on_warning=on_warning)
+    if on_note is not None:
+        on_note(f"executor {ran.executor}: {ran.reason}")
     return StudyResult(kind, method, list(samples), [r or {} for r in results], base, seed,
-                       dict(extra or {}), executor=ran)
+                       dict(extra or {}), executor=ran.executor, executor_reason=ran.reason)

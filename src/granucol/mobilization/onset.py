@@ -1,0 +1,177 @@
+"""The onset of rigid sliding under a displacement-driven platen (thesis 6.3.2b).
+
+A platen drives the loaded end; the column is mobilized when it moves as a rigid body, the
+far end as fast as the loaded end (velocity ratio >= :data:`RIGID_RATIO` over a probe
+increment). Used by :func:`granucol.mobilization.fem_mobilization` and by the push after a
+load history (:mod:`granucol.history.push`), through a :class:`Drive`.
+
+:func:`bracket_sliding` grows the platen increments until the far end follows;
+:func:`locate_sliding` then narrows the bracket to ``tolerance`` (relative). A state
+whose wall still has stuck nodes cannot slide rigidly (a stuck node does not move), so it
+is classified without a probe increment; and since the onset is the platen displacement at
+which the last stuck wall node reaches the Coulomb limit, the stick margins of the states
+before it predict it (secant on the smallest margin ``mu lambda_n - |lambda_t|``). Each
+prediction is checked from both sides; where a prediction fails the bracket is bisected,
+so the bracket shrinks at least as fast as by bisection every other evaluation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from granucol.errors import ConvergenceError
+from granucol.mobilization.fem_result import RIGID_RATIO
+
+__all__ = ["Drive", "Sliding", "bracket_sliding", "locate_sliding", "stick_margin"]
+
+
+class Drive(Protocol):
+    """A platen-driven run: t is the platen displacement (mm)."""
+
+    system: Any  # granucol.fem.System
+
+    def advance(self, state, t_end: float, dt: float | None = None,
+                min_fraction: float = 1e-4) -> list:  # fmt: skip
+        """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError)."""
+
+    def record(self, step) -> Any:
+        """A record of a step with ``top_displacement`` and ``bottom_displacement``."""
+
+    def velocity_ratio(self, before, after) -> float:
+        """Far-end over loaded-end displacement between two records."""
+
+
+@dataclass
+class Sliding:
+    """The onset: the first sliding state found, its record, the bracket and the ratio."""
+
+    step: Any  # granucol.fem.StepResult
+    record: Any
+    bracket: tuple[float, float]
+    rigid_ratio: float  # far-end / loaded-end velocity just after the onset
+
+
+def stick_margin(system, state) -> float:
+    """The smallest ``mu(p) lambda_n - |lambda_t|`` (N) over stuck frictional wall nodes
+    (inf where none is stuck): how far the state is from its last wall node slipping."""
+    from granucol.fem import STICK
+
+    stuck = (state.status == STICK) & system.dofs.tangent_free & (state.lam_n > 0)
+    if not np.any(stuck):
+        return float("inf")
+    phi, _ = system.contact.friction_force(state.lam_n)
+    return float(np.min((phi - np.abs(state.lam_t))[stuck]))
+
+
+def bracket_sliding(drive: Drive, first, d_guess: float, limit: float,
+                    on_step: Callable[[Any, Any], None] | None = None):
+    """Growing platen increments from the step ``first`` until the far end follows.
+
+    Returns ``(lo, hi)``, (step, record) pairs: ``lo`` deforms, ``hi`` slides (the
+    increment after it is rigid). ``on_step(step, record)`` sees every loading step.
+    Raises ConvergenceError when nothing slides before the platen reaches ``limit``.
+    """
+    trail = [(first, drive.record(first))]
+    dt = d_guess / 10
+    while trail[-1][0].t < limit:
+        try:
+            new = drive.advance(trail[-1][0].state, trail[-1][0].t + dt, dt)
+        except ConvergenceError as exc:
+            raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
+        for s in new:
+            rec = drive.record(s)
+            trail.append((s, rec))
+            if on_step is not None:
+                on_step(s, rec)
+        if drive.velocity_ratio(trail[-2][1], trail[-1][1]) >= RIGID_RATIO:
+            # the increment moved rigidly: the state before it slides unless a wall node
+            # of it is still stuck (the onset then lies within the increment)
+            if np.isfinite(stick_margin(drive.system, trail[-2][0].state)):
+                return trail[-2], trail[-1]
+            return trail[max(len(trail) - 3, 0)], trail[-2]
+        dt = min(dt * 1.5, 4 * d_guess)
+    raise ConvergenceError("the column did not slide within a displacement of L / 2")
+
+
+@dataclass
+class _Bracket:
+    lo: Any  # (step, record) that deforms
+    hi: Any  # (step, record) that slides
+    margins: list[tuple[float, float]]  # (t, stick margin) of deforming states, by t
+
+    @property
+    def a(self) -> float:
+        return self.lo[0].t
+
+    @property
+    def b(self) -> float:
+        return self.hi[0].t
+
+
+def _slides(drive: Drive, reached, probe: float) -> bool:
+    """Whether the column moves rigidly from ``reached`` on (a probe increment)."""
+    if np.isfinite(stick_margin(drive.system, reached.state)):
+        return False  # a stuck wall node does not move: no rigid motion
+    after = drive.advance(reached.state, reached.t + probe)[-1]
+    return drive.velocity_ratio(drive.record(reached), drive.record(after)) >= RIGID_RATIO
+
+
+def _test(drive: Drive, br: _Bracket, t: float, probe: float) -> bool:
+    """Solve at platen displacement t from the bracket's deforming end; narrow the bracket."""
+    reached = drive.advance(br.lo[0].state, t)[-1]
+    if _slides(drive, reached, probe):
+        br.hi = (reached, drive.record(reached))
+        return True
+    br.lo = (reached, drive.record(reached))
+    br.margins.append((t, stick_margin(drive.system, reached.state)))
+    return False
+
+
+def _predicted(br: _Bracket) -> float | None:
+    """The secant estimate of the last stuck node's slip from the two latest margins."""
+    if len(br.margins) < 2:
+        return None
+    (t1, m1), (t2, m2) = br.margins[-2:]
+    if not (np.isfinite(m1) and np.isfinite(m2)) or m1 <= m2 or t2 <= t1:
+        return None
+    t_star = t2 + m2 * (t2 - t1) / (m1 - m2)
+    return t_star if br.a < t_star < br.b else None
+
+
+def locate_sliding(drive: Drive, lo, hi, tolerance: float, predictions: int = 3) -> Sliding:
+    """Narrow the bracket ``lo``-``hi`` to ``tolerance * b`` (module docstring).
+
+    At most ``predictions`` secant predictions that miss are tried, then it bisects. The
+    onset state is solved last from the final deforming state (an increment of at most
+    the bracket width), as a bisection would reach it: a state on the plateau reached in
+    one long increment carries that increment's discretization error.
+    """
+    br = _Bracket(lo, hi, [(lo[0].t, stick_margin(drive.system, lo[0].state))])
+    floor = tolerance * br.b  # an onset at the start (a column that slides at once)
+    misses = 0
+    while (br.b - br.a) > tolerance * br.b and br.b > floor:
+        probe, half = tolerance * br.b, 0.25 * tolerance * br.b
+        t_star = _predicted(br) if misses < predictions else None
+        if t_star is None:
+            _test(drive, br, 0.5 * (br.a + br.b), probe)
+        elif _test(drive, br, t_star + half, probe):  # checked from above, then below
+            _test(drive, br, max(t_star - half, br.a + 1e-3 * (br.b - br.a)), probe)
+        else:
+            misses += 1
+    probe = tolerance * max(br.b, floor)
+    if br.lo[0].t < br.b and br.b > floor:
+        reached = drive.advance(br.lo[0].state, br.b)[-1]
+        found = _with_ratio(drive, reached, probe, br)
+        if found.rigid_ratio >= RIGID_RATIO:
+            return found
+    return _with_ratio(drive, br.hi[0], probe, br)
+
+
+def _with_ratio(drive: Drive, step, probe: float, br: _Bracket) -> Sliding:
+    record = drive.record(step)
+    after = drive.advance(step.state, step.t + probe)[-1]
+    return Sliding(step, record, (br.a, br.b), drive.velocity_ratio(record, drive.record(after)))

@@ -1,0 +1,116 @@
+"""The compiled cap update on states like those of the FE mobilization run.
+
+In the column (case alumina-pmma: X0 = 0, no cohesion) most Gauss points are on the cap: the
+uncompacted ones at the stress-free origin (X = 0, every compression is cap loading, the
+trial far outside the cap), the others on the cap surface left by the last increment, with
+increments from 1e-7 (converged iterations) to a few 1e-3 (first iterates, line-search
+trials). The kernel's cap return iterates differently from the numpy reference (see
+``_kernel_cap._cap_return``); on these states both give the same stress, state, tangent (to
+1e-10) and status for every tangent kind, the kernel's return lies on the cap with X
+consistent with its plastic volume change, and its tangent is the derivative of its stress.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from granucol.cases import load_case
+from granucol.constitutive import DruckerPragerCap, from_case, plasticity
+from granucol.constitutive.base import REGIME_CAP, REGIME_ELASTIC, failed, invariants
+
+pytest.importorskip("granucol.constitutive._cap_kernel")
+
+
+@pytest.fixture(scope="module")
+def cap() -> DruckerPragerCap:
+    return from_case(load_case("alumina-pmma"), "cap")  # type: ignore[return-value]
+
+
+def update(mat, path, stress, state, dstrain, tangent="consistent"):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("GRANUCOL_NUMBA", "0" if path == "numpy" else "1")
+        assert (plasticity.kernel_module() is None) == (path == "numpy")
+        return mat.update(stress, state, dstrain, tangent)
+
+
+def fem_like_states(cap, rng, n):
+    """40 % at the origin with X = 0; the others with X in [0.005, 0.03] MPa, on the cap
+    (60 %, the regime column says so) or inside it; compressive strain increments of
+    log-uniform size in [1e-7, 3e-3] with shear, 10 % zero."""
+    X = np.where(rng.random(n) < 0.4, 0.0, rng.uniform(0.005, 0.03, n))
+    L = cap.cap.L(X)
+    theta = rng.uniform(0.0, 0.5 * np.pi, n)
+    inside = np.where(rng.random(n) < 0.6, 1.0, rng.uniform(0.2, 0.95, n))
+    xi = L + (X - L) * np.cos(theta) * inside
+    t = (X - L) * np.sin(theta) * inside / cap.R
+    d = rng.normal(size=(n, 4))
+    d[:, :3] -= d[:, :3].mean(axis=1, keepdims=True)
+    _, td, _ = invariants(d)
+    stress = d * (t / np.where(td > 0, td, 1.0))[:, None]
+    stress[:, :3] -= xi[:, None] / 3.0
+    regime = np.where((inside == 1.0) & (X > 0), REGIME_CAP, REGIME_ELASTIC)
+    state = np.column_stack([-cap.cap.kappa(X), X, regime])
+    size = 10.0 ** rng.uniform(-7.0, np.log10(3e-3), n)
+    de = rng.normal(size=(n, 4)) * 0.3
+    de[:, :3] -= 1.0
+    de *= size[:, None]
+    de[rng.random(n) < 0.1] = 0.0
+    return stress, state, de
+
+
+def test_kernel_matches_numpy_on_fem_like_states(cap):
+    rng = np.random.default_rng(2024)
+    stress, state, de = fem_like_states(cap, rng, 20_000)
+    for tangent in ("consistent", "prediction", "none"):
+        s0, st0, d0, c0 = update(cap, "numpy", stress, state, de, tangent)
+        s1, st1, d1, c1 = update(cap, "numba", stress, state, de, tangent)
+        np.testing.assert_array_equal(c1, c0)
+        np.testing.assert_array_equal(st1[:, 2], st0[:, 2])
+        scale = np.abs(s0).max(axis=1) + 1e-4 * cap.E
+        assert np.all(np.abs(s1 - s0).max(axis=1) <= 1e-10 * scale)
+        assert np.all(np.abs(st1[:, :2] - st0[:, :2]) <= 1e-10 * np.abs(st0[:, :2]).max())
+        if tangent == "none":
+            assert d0 is None and d1 is None
+        else:
+            np.testing.assert_allclose(d1, d0, rtol=0, atol=1e-10 * cap.E)
+    assert not failed(c0).any()
+    assert np.mean(st0[:, 2] == REGIME_CAP) > 0.6  # mostly cap returns, as in the column
+
+
+def test_kernel_cap_return_lies_on_the_cap_and_hardens_with_its_compaction(cap):
+    rng = np.random.default_rng(7)
+    stress, state, de = fem_like_states(cap, rng, 5000)
+    s1, st1, _, status = update(cap, "numba", stress, state, de)
+    on_cap = st1[:, 2] == REGIME_CAP
+    assert on_cap.sum() > 2000 and not failed(status).any()
+    _, f_cap = cap.yield_functions(s1[on_cap], st1[on_cap, 1])
+    i1, t, _ = invariants(s1[on_cap])
+    assert np.all(np.abs(f_cap) <= 1e-12 * (np.abs(i1) + t))
+    # hardening law: the plastic volume change is the change of compaction kappa(X)
+    d_kappa = cap.cap.kappa(st1[on_cap, 1]) - cap.cap.kappa(state[on_cap, 1])
+    d_epv = st1[on_cap, 0] - state[on_cap, 0]
+    np.testing.assert_allclose(-d_epv, d_kappa, rtol=1e-9, atol=1e-15)
+    assert np.all(st1[on_cap, 1] > state[on_cap, 1])  # cap loading compacts
+
+
+def test_kernel_tangent_is_the_derivative_of_its_stress_on_fem_like_states(cap):
+    """Central differences of the kernel's own stress (step 1e-9 of strain) against its
+    consistent tangent, at the points whose regime does not change within the step."""
+    rng = np.random.default_rng(11)
+    stress, state, de = fem_like_states(cap, rng, 600)
+    de[np.abs(de).max(axis=1) < 1e-5] = -1e-4  # away from the kink of a zero increment
+    _, st1, tangent, _ = update(cap, "numba", stress, state, de)
+    h = 1e-9
+    fd = np.zeros_like(tangent)
+    same = np.ones(len(de), dtype=bool)
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h
+        up = update(cap, "numba", stress, state, de + e, "none")
+        down = update(cap, "numba", stress, state, de - e, "none")
+        fd[:, :, j] = (up.stress - down.stress) / (2 * h)
+        same &= (up.state[:, 2] == st1[:, 2]) & (down.state[:, 2] == st1[:, 2])
+    assert same.mean() > 0.95 and np.mean(st1[same, 2] == REGIME_CAP) > 0.5
+    err = np.abs(tangent - fd).max(axis=(1, 2))[same]
+    assert np.all(err <= 1e-5 * cap.E)

@@ -1,0 +1,92 @@
+"""Locating the onset of rigid sliding (granucol.mobilization.onset) and the supported start."""
+
+import math
+
+import numpy as np
+import pytest
+
+from granucol.cases import load_case
+from granucol.fem import STICK
+from granucol.mobilization import RIGID_RATIO
+from granucol.mobilization.fem import MobilizationRun, fem_mobilization
+from granucol.mobilization.onset import bracket_sliding, locate_sliding, stick_margin
+
+COARSE = {"mesh.nr": 8, "mesh.nz": 16}
+
+
+def _case(**over):
+    return load_case().with_overrides({**COARSE, **over})
+
+
+def _onset(case, predictions: int, tolerance: float = 1e-4):
+    """The onset found with ``predictions`` secant predictions (0: plain bisection)."""
+    run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
+    first = run.start_step(run.supported_start())
+    E, nu = case.material.E, case.material.nu
+    M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    d_guess = 0.027 * case.column.length / M
+    lo, hi = bracket_sliding(run, first, d_guess, 0.5 * case.column.length)
+    before = run.system.counters.copy()
+    found = locate_sliding(run, lo, hi, tolerance, predictions=predictions)
+    return found, run.system.counters.since(before), run
+
+
+@pytest.mark.parametrize("model", ["elastic", "cap"])
+def test_secant_prediction_finds_the_bisection_onset_with_fewer_increments(model):
+    case = _case(**{"material.model": model})
+    by_bisection, cost_bisection, _ = _onset(case, predictions=0)
+    by_secant, cost_secant, run = _onset(case, predictions=3)
+    for found in (by_bisection, by_secant):
+        a, b = found.bracket
+        assert b - a <= 1e-4 * b  # the bracket closed to the tolerance
+        assert found.rigid_ratio >= RIGID_RATIO  # the onset state slides rigidly
+        assert math.isinf(stick_margin(run.system, found.step.state))  # no node stuck
+    # the same onset to the tolerance (each probe state is reached from another deforming
+    # state, so the brackets need not overlap exactly: the path dependence of friction)
+    b = by_bisection.bracket[1]
+    assert by_secant.bracket[1] == pytest.approx(b, rel=2e-4)
+    assert by_secant.record.loaded_force == pytest.approx(by_bisection.record.loaded_force,
+                                                          rel=2e-4)
+    assert cost_secant.increments < cost_bisection.increments
+
+
+def test_stick_margin_is_the_distance_to_the_coulomb_limit():
+    case = _case(**{"material.model": "elastic"})
+    run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
+    first = run.start_step(run.supported_start())
+    lo, _ = bracket_sliding(run, first, 0.05, 0.5 * case.column.length)
+    state = lo[0].state.copy()  # before the onset: part of the wall still stuck
+    stuck = (state.status == STICK) & run.system.dofs.tangent_free & (state.lam_n > 0)
+    assert stuck.any()
+    expected = np.min(case.wall.mu * state.lam_n[stuck] - np.abs(state.lam_t[stuck]))
+    margin = stick_margin(run.system, state)
+    assert margin == pytest.approx(expected, rel=1e-12)
+    assert margin > 0  # a stuck node lies inside the Coulomb cone
+    state.status[:] = 2  # every node slipping: nothing stuck
+    assert math.isinf(stick_margin(run.system, state))
+
+
+@pytest.mark.parametrize("direction", ["down", "up"])
+def test_the_supported_start_carries_the_support_with_the_platen_held(direction):
+    case = _case(**{"material.model": "cap", "loading.direction": direction})
+    run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
+    state = run.supported_start()
+    step = run.start_step(state)
+    area = math.pi * case.column.radius**2
+    support = case.loading.support * area
+    far = step.reactions["bottom"] if direction == "down" else step.reactions["top"]
+    assert far == pytest.approx(support, rel=1e-9)  # the support stress acts in full
+    loaded_nodes = run.system.top_nodes if direction == "down" else run.system.bottom_nodes
+    assert np.all(state.u[2 * loaded_nodes + 1] == 0.0)  # the platen has not moved
+    assert state.t == 0.0 and step.force_balance_error < 1e-8
+
+
+def test_reference_run_has_no_failed_increment_and_counts_what_it_ran():
+    r = fem_mobilization(_case(**{"material.model": "cap"}))
+    d = r.to_dict()
+    assert d["solver"]["failed_increments"] == 0
+    assert d["steps"] == d["solver"]["increments"] > d["curve_points"] == len(r.steps)
+    assert d["newton_iterations"] == d["solver"]["newton_iterations"]
+    # every converged curve point's iterations are among them, and the probes' besides
+    assert d["newton_iterations"] > sum(s.iterations for s in r.steps)
+    assert d["solver"]["material_updates"] > d["newton_iterations"]

@@ -1,0 +1,153 @@
+"""Where a study's samples run: the rule that picks the executor, the queue this process
+shares with Dask workers, and the same numbers whichever executor computes them."""
+
+import concurrent.futures
+import contextlib
+import sys
+import threading
+
+import numpy as np
+import pytest
+
+from granucol import studies
+from granucol.cases import load_case
+from granucol.studies import executors
+
+
+def test_a_cluster_pays_only_when_the_work_per_process_exceeds_its_start_up():
+    start = executors.STARTUP_S
+    # 15 samples of 1 s on 2 processes: 7.5 s each, far above the start-up
+    parallel, reason = executors.decide(1.0, 15, 2)
+    assert parallel and "7.5 s per process on 2" in reason and "1 Dask worker" in reason
+    # the same work on 4 processes: 3 workers beside this one
+    assert "3 Dask workers" in executors.decide(1.0, 15, 4)[1]
+    # microseconds per sample: inline, and the reason says what was compared
+    parallel, reason = executors.decide(1e-4, 15, 2)
+    assert not parallel and "less than" in reason and reason.endswith("inline")
+    # the boundary: the work per process equal to the start-up pays, a little less does not
+    assert executors.decide(start, 2, 2)[0]
+    assert not executors.decide(0.99 * start, 2, 2)[0]
+    assert not executors.decide(100.0, 15, 1)[0]  # one worker: nothing to share
+    assert not executors.decide(100.0, 0, 2)[0]  # nothing left
+    assert executors.INLINE_BELOW_S == pytest.approx(2 * start)  # the 2-process rule
+
+
+def test_cheap_samples_stay_inline_and_the_result_and_note_say_why(tmp_path):
+    case = load_case()
+    samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0, 300.0]})
+    notes = []
+    result = studies.run_study("sweep", "janssen", case, samples, workers=2, store=tmp_path,
+                               on_note=notes.append)
+    assert result.executor == "inline" and "less than" in result.executor_reason
+    assert notes == [f"executor inline: {result.executor_reason}"]
+    stored = studies.run_study("sweep", "janssen", case, samples, workers=2, store=tmp_path)
+    assert stored.executor == "inline" and "stored" in stored.executor_reason
+    forced = studies.run_study("sweep", "janssen", case, samples, executor="inline")
+    assert forced.executor_reason == "inline requested"
+    np.testing.assert_array_equal(stored.column("force"), forced.column("force"))
+
+
+class _ThreadClient:
+    """Stands in for a Dask client: the "workers" are threads (no Dask, no processes)."""
+
+    def __init__(self, workers):
+        self.pool = concurrent.futures.ThreadPoolExecutor(workers)
+        self.threads = set()
+
+    def scatter(self, data, broadcast=False):
+        return data
+
+    def submit(self, function, *args, key=None, pure=None):
+        def run():
+            self.threads.add(threading.get_ident())
+            return function(*args)
+        return self.pool.submit(run)
+
+
+def _fake_cluster(clients, fail=False):
+    @contextlib.contextmanager
+    def dask_client(scheduler, workers):
+        if fail:
+            raise OSError("no sockets here")
+        client = _ThreadClient(workers)
+        clients.append(client)
+        try:
+            yield client
+        finally:
+            client.pool.shutdown()
+    return dask_client
+
+
+def _slow_fourier_bessel(case):
+    import time
+
+    time.sleep(0.02)  # long enough that this process and the "workers" all take samples
+    return studies.METHODS["fourier-bessel"](case)
+
+
+def test_this_process_and_the_workers_share_one_queue(monkeypatch):
+    clients = []
+    monkeypatch.setattr(executors, "dask_client", _fake_cluster(clients))
+    monkeypatch.setattr(executors, "STARTUP_S", 0.0)  # any work pays for the cluster
+    monkeypatch.setitem(studies.METHODS, "slow", _slow_fourier_bessel)
+    case = load_case()
+    samples = studies.sweep_samples({"column.length": list(np.linspace(60.0, 240.0, 12))})
+    seen = []
+    auto = studies.run_study("sweep", "slow", case, samples, workers=3,
+                             on_progress=lambda done, total: seen.append(done))
+    assert auto.executor == "dask" and "2 Dask workers" in auto.executor_reason
+    words = auto.executor_reason.rsplit("; ", 1)[1].split()  # "N computed here, M on ..."
+    here, there = int(words[0]), int(words[3])
+    assert here >= 1 and there >= 1 and here + there == len(samples) - 1  # the first: inline
+    assert seen == list(range(len(samples) + 1))  # every sample recorded exactly once
+    assert len(clients) == 1 and len(clients[0].threads) >= 1
+    inline = studies.run_study("sweep", "fourier-bessel", case, samples, scheduler="inline")
+    np.testing.assert_array_equal(auto.column("force"), inline.column("force"))
+
+
+def test_a_cluster_that_cannot_start_leaves_the_study_inline_with_a_warning(monkeypatch):
+    monkeypatch.setattr(executors, "dask_client", _fake_cluster([], fail=True))
+    monkeypatch.setattr(executors, "STARTUP_S", 0.0)
+    case = load_case()
+    samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0]})
+    warnings = []
+    result = studies.run_study("sweep", "janssen", case, samples, workers=2,
+                               on_warning=warnings.append)
+    assert result.executor == "inline" and "did not start" in result.executor_reason
+    assert len(warnings) == 1 and "no sockets here" in warnings[0]
+    inline = studies.run_study("sweep", "janssen", case, samples, scheduler="inline")
+    np.testing.assert_array_equal(result.column("force"), inline.column("force"))
+
+
+def test_a_defect_on_a_worker_ends_the_study(monkeypatch):
+    clients = []
+    monkeypatch.setattr(executors, "dask_client", _fake_cluster(clients))
+    monkeypatch.setattr(executors, "STARTUP_S", 0.0)
+    calls = []
+
+    def broken(case):  # the first sample (inline) works, a later one is a defect
+        calls.append(case.column.length)
+        if len(calls) > 1:
+            raise RuntimeError("a defect")
+        return studies.METHODS["janssen"](case)
+
+    monkeypatch.setitem(studies.METHODS, "broken", broken)
+    samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0, 300.0]})
+    with pytest.raises(RuntimeError, match="a defect"):
+        studies.run_study("sweep", "broken", load_case(), samples, workers=2)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked Dask workers")
+def test_a_tiny_fem_study_gives_the_same_numbers_here_and_on_a_dask_worker(monkeypatch):
+    monkeypatch.setattr(executors, "STARTUP_S", 0.0)  # a real cluster for a tiny study
+    case = load_case().with_overrides({"material.model": "elastic", "mesh.nr": 4,
+                                       "mesh.nz": 8})
+    samples = studies.sweep_samples({"column.length": [60.0, 90.0, 120.0, 150.0]})
+    auto = studies.run_study("sweep", "fem", case, samples, workers=2)
+    assert auto.executor == "dask" and "1 Dask worker" in auto.executor_reason
+    inline = studies.run_study("sweep", "fem", case, samples, scheduler="inline")
+    assert all(o["ok"] for o in inline.outputs)
+    for name in ("force", "sigma_load", "newton_iterations", "force_balance_error"):
+        np.testing.assert_array_equal(auto.column(name), inline.column(name))
+    # a longer column holds more by wall friction: the force grows with the length
+    assert np.all(np.diff(inline.column("force")) > 0)
