@@ -620,9 +620,9 @@ ROWS: tuple[Row, ...] = (
     )),
     # ------------------------------------------------------------ FEM mobilization
     Row("mobilization-fem-cap", "fem-mobilization", "FEM (cap) sigma_load, support", (
-        V("0.027098", lambda: cap_fem_mobilize()["sigma_load"]),
-        V("0.016254", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]),
-        V("0.0054222", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]),
+        V("0.027100", lambda: cap_fem_mobilize()["sigma_load"]),
+        V("0.016256", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]),
+        V("0.0054252", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]),
         V("0.699", lambda: cap_fem_mobilize()["sigma_load"] / janssen_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-elastic", "fem-mobilization", "FEM (elastic) sigma_load, same supports", (
@@ -633,7 +633,7 @@ ROWS: tuple[Row, ...] = (
           / janssen_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-linear-cap", "fem-mobilization", "linear in the support stress", (
-        V("0.5998", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]
+        V("0.5999", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True, physics=_linear_in_support),
     Row("mobilization-fem-linear-elastic", "fem-mobilization", "linear in the support stress", (
@@ -643,7 +643,7 @@ ROWS: tuple[Row, ...] = (
           / elastic_fem_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-linear-cap-0.002", "fem-mobilization", "linear in the support stress", (
-        V("0.2001", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]
+        V("0.2002", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-force-balance", "fem-mobilization", "force balance at the mobilization", (

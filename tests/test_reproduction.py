@@ -27,8 +27,9 @@ Excluded rows, and why:
 
 - figures and timings: Fig 2.9 curves (its printed numbers are covered), Figs 6.4-6.9 surfaces
   and the FE side-by-side plots, Figs 6.11-6.14 plots, the Fourier-Bessel vectorization
-  benchmark, the FEM mobilization benchmark (8.6 s; its 21 steps / 266 Newton iterations were
-  measured equal), the Dask speed-up benchmark, the full report (time, figure count, size);
+  benchmark, the FEM mobilization benchmark (its time; its 34 increments and 203 Newton
+  iterations were measured equal), the Dask speed-up benchmark, the full report (time,
+  figure count, size);
 - rows whose command is a dedicated test that already asserts the claim (tolerances, not
   printed values): eq 2.16 gamma R / 2 (tests/test_janssen.py), u_r(R, z) round-off
   (tests/test_fourier_bessel.py), the FE mesh-convergence and convergence-rate rows
