@@ -620,9 +620,9 @@ ROWS: tuple[Row, ...] = (
     )),
     # ------------------------------------------------------------ FEM mobilization
     Row("mobilization-fem-cap", "fem-mobilization", "FEM (cap) sigma_load, support", (
-        V("0.027100", lambda: cap_fem_mobilize()["sigma_load"]),
-        V("0.016256", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]),
-        V("0.0054252", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]),
+        V("0.027098", lambda: cap_fem_mobilize()["sigma_load"]),
+        V("0.016255", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]),
+        V("0.0054246", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]),
         V("0.699", lambda: cap_fem_mobilize()["sigma_load"] / janssen_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-elastic", "fem-mobilization", "FEM (elastic) sigma_load, same supports", (

@@ -54,10 +54,15 @@ def test_stick_margin_is_the_distance_to_the_coulomb_limit():
     case = _case(**{"material.model": "elastic"})
     run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
     first = run.start_step(run.supported_start())
-    lo, _ = bracket_sliding(run, first, 0.05, 0.5 * case.column.length)
-    state = lo[0].state.copy()  # before the onset: part of the wall still stuck
-    stuck = (state.status == STICK) & run.system.dofs.tangent_free & (state.lam_n > 0)
-    assert stuck.any()
+    seen = []
+    bracket_sliding(run, first, 0.05, 0.5 * case.column.length,
+                    lambda step, rec: seen.append(step.state))
+    def stuck_of(state):
+        return (state.status == STICK) & run.system.dofs.tangent_free & (state.lam_n > 0)
+
+    # a state before the onset: part of the wall still stuck
+    state = next(s for s in seen if stuck_of(s).any()).copy()
+    stuck = stuck_of(state)
     expected = np.min(case.wall.mu * state.lam_n[stuck] - np.abs(state.lam_t[stuck]))
     margin = stick_margin(run.system, state)
     assert margin == pytest.approx(expected, rel=1e-12)

@@ -154,6 +154,8 @@ class System:
         start = self.initial_state(scaled=False)
         _, _, tangent = self._update(start, np.zeros((self.asm.n_qp, 4)), "prediction")
         K0 = self.asm.stiffness(tangent, compiled=False)  # once: not worth loading numba
+        if self._constant_tangent:  # the stiffness of every Newton matrix (no floor applies)
+            self._k_constant = K0
         diag = np.abs(K0.diagonal())
         k = float(np.mean(diag)) if diag.size else 0.0
         c = float(np.mean(K0.diagonal()[self.wr])) if self.wall_nodes.size else 0.0

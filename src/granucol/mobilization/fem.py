@@ -244,7 +244,7 @@ def fem_mobilization(
         supported = run.start_step(run.supported_start())
         trace.add(run.record(supported))
         first = run.start_step(run.reversed_wall(supported.state))
-        # first increments of about a tenth of the elastic estimate of the onset displacement
+        # first increments of a fifth of the elastic estimate of the onset displacement
         lo, hi = bracket_sliding(run, first, sigma_j * case.column.length / M,
                                  0.5 * case.column.length, lambda s, rec: trace.add(rec))
         found = locate_sliding(run, lo, hi, tolerance)
