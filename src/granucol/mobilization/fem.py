@@ -108,22 +108,6 @@ class MobilizationRun:
         state.t, state.dt, state.step = 0.0, 0.0, 0
         return state
 
-    def reversed_wall(self, state):
-        """The supported state as the start of the push: its slipping wall nodes stuck.
-
-        The support pushed the column towards the held platen; the platen now drives it
-        the other way, so the wall's slip reverses. Started as slipping (the active-set
-        guess a converged state hands the next increment) the first push increment slips
-        the old way, converges, and must reverse through stick (18 iterations on the
-        reference case); started stuck, it takes 13. Only the initial guess of the active
-        set changes, not the state.
-        """
-        from granucol.fem import SLIP, STICK
-
-        out = state.copy()
-        out.status[(out.status == SLIP) & self.system.dofs.tangent_free] = STICK
-        return out
-
     def start_step(self, state):
         """A state as a step of the push (no increment: its reactions only)."""
         from granucol.fem import StepResult
@@ -241,9 +225,8 @@ def fem_mobilization(
     if control == "displacement":
         E, nu = case.material.E, case.material.nu
         M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
-        supported = run.start_step(run.supported_start())
-        trace.add(run.record(supported))
-        first = run.start_step(run.reversed_wall(supported.state))
+        first = run.start_step(run.supported_start())
+        trace.add(run.record(first))
         # first increments of a fifth of the elastic estimate of the onset displacement
         lo, hi = bracket_sliding(run, first, sigma_j * case.column.length / M,
                                  0.5 * case.column.length, lambda s, rec: trace.add(rec))
