@@ -227,13 +227,21 @@ def test_every_point_of_a_support_length_grid_converges_full_mesh(model):
     _grid(model, mobilization.MOBILIZATION_MESH)
 
 
-def test_first_increment_that_must_reverse_a_slip_converges():
+@pytest.mark.parametrize("support_first", [True, False])
+def test_first_increment_that_must_reverse_a_slip_converges(support_first, monkeypatch):
     """0.010 MPa on a 225 mm cap column with the 75 radial elements of the reference mesh.
 
-    The whole support stress acts in the first increment, so a cut-back does not make it
-    easier; its first converged state slips along its own friction force near the top and
-    needs a second Newton pass after the reversal. It used to end in exit 3.
+    Without the support stage (its fallback path, forced here) the whole support stress acts
+    in the first increment, so a cut-back does not make it easier; its first converged state
+    slips along its own friction force near the top and needs a second Newton pass after the
+    reversal (``SolverOptions.rescue_iterations``). It used to end in exit 3. With the
+    support stage (the default) that increment does not arise.
     """
+    if not support_first:
+        from granucol.mobilization.fem import MobilizationRun
+
+        monkeypatch.setattr(MobilizationRun, "supported_start",
+                            lambda run: run.system.initial_state())
     case = load_case().with_overrides({"loading.support": 0.010, "column.length": 225.0,
                                        "mesh.nr": 75, "mesh.nz": 4})  # fmt: skip
     r = mobilization.fem_mobilization(case)
