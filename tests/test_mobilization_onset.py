@@ -21,7 +21,7 @@ def _case(**over):
 def _onset(case, predictions: int, tolerance: float = 1e-4):
     """The onset found with ``predictions`` secant predictions (0: plain bisection)."""
     run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
-    first = run.start_step(run.supported_start())
+    first = run.step_at(run.supported_start())
     E, nu = case.material.E, case.material.nu
     M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
     d_guess = 0.027 * case.column.length / M
@@ -53,7 +53,7 @@ def test_secant_prediction_finds_the_bisection_onset_with_fewer_increments(model
 def test_stick_margin_is_the_distance_to_the_coulomb_limit():
     case = _case(**{"material.model": "elastic"})
     run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
-    first = run.start_step(run.supported_start())
+    first = run.step_at(run.supported_start())
     seen = []
     bracket_sliding(run, first, 0.05, 0.5 * case.column.length,
                     lambda step, rec: seen.append(step.state))
@@ -76,7 +76,7 @@ def test_the_supported_start_carries_the_support_with_the_platen_held(direction)
     case = _case(**{"material.model": "cap", "loading.direction": direction})
     run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
     state = run.supported_start()
-    step = run.start_step(state)
+    step = run.step_at(state)
     area = math.pi * case.column.radius**2
     support = case.loading.support * area
     far = step.reactions["bottom"] if direction == "down" else step.reactions["top"]

@@ -7,31 +7,19 @@ import dataclasses
 
 import numpy as np
 import pytest
+from fem_materials import LimitedCap
 
 from granucol.cases import load_case
-from granucol.constitutive import DruckerPragerCap
-from granucol.constitutive.base import STATUS_CAP_NOT_CONVERGED
 from granucol.fem import SolverCounters, SolverOptions, System, solve
 from granucol.fem.problems import long_column, material_of, uniaxial_strain
 
 CASE = load_case("alumina-pmma", {"mesh.nr": 3, "mesh.nz": 4})
 
 
-class _Limited(DruckerPragerCap):
-    """The cap with its return reported failed where the strain increment exceeds a limit."""
-
-    limit = 2e-3
-
-    def update(self, stress, state, dstrain, tangent="consistent"):
-        up = super().update(stress, state, dstrain, tangent)
-        big = np.abs(np.asarray(dstrain)).max(axis=1) > self.limit
-        return up._replace(status=np.where(big, -STATUS_CAP_NOT_CONVERGED, up.status))
-
-
 def test_counters_include_failed_increments_and_their_iterations():
     setup = uniaxial_strain(CASE, model="cap", steps=3)
     base = material_of(CASE, "cap")
-    limited = _Limited(base.E, base.nu, base.alpha, base.k, base.R, base.W, base.D, base.X0)
+    limited = LimitedCap(base.E, base.nu, base.alpha, base.k, base.R, base.W, base.D, base.X0)
     problem = dataclasses.replace(setup.problem, material=limited)
     system = System(problem)
     res = solve(problem, setup.path, system=system)
@@ -64,7 +52,7 @@ def test_a_constant_tangent_is_assembled_once_and_handed_out_as_copies():
     assert res.converged
     # the same solution as with the stiffness assembled at every iteration
     fresh = System(setup.problem)
-    fresh._constant_tangent = False
+    fresh._k_constant = None  # the stiffness assembled at every iteration
     ref = solve(setup.problem, setup.path, system=fresh)
     np.testing.assert_allclose(res.last.state.u, ref.last.state.u, rtol=1e-12, atol=1e-14)
 

@@ -8,6 +8,7 @@ converge fails its status and the increment is cut back, never accepted.
 from __future__ import annotations
 
 import numpy as np
+from fem_materials import LimitedCap
 
 from granucol.cases import load_case
 from granucol.constitutive import DruckerPragerCap
@@ -36,18 +37,6 @@ def _cap(local_maxit: int) -> DruckerPragerCap:
     return mat
 
 
-class _Limited(DruckerPragerCap):
-    """The cap, with its local return reported as failed (status < 0) wherever the strain
-    increment exceeds a limit: a return that converges only for small increments."""
-
-    limit = 2e-3
-
-    def update(self, stress, state, dstrain, tangent="consistent"):
-        up = super().update(stress, state, dstrain, tangent)
-        big = np.abs(np.asarray(dstrain)).max(axis=1) > self.limit
-        return up._replace(status=np.where(big, -STATUS_CAP_NOT_CONVERGED, up.status))
-
-
 def test_a_failed_status_cuts_back_instead_of_being_accepted():
     """Increments whose material status fails are cut back; the smaller ones converge to
     the same solution as the unrestricted material (nothing failed was accepted)."""
@@ -55,7 +44,7 @@ def test_a_failed_status_cuts_back_instead_of_being_accepted():
     reference = solve(problem, path)
     assert reference.converged and sum(s.cutbacks for s in reference.steps) == 0
     base = problem.material
-    limited = _Limited(base.E, base.nu, base.alpha, base.k, base.R, base.W, base.D, base.X0)
+    limited = LimitedCap(base.E, base.nu, base.alpha, base.k, base.R, base.W, base.D, base.X0)
     logs: list[str] = []
     fragile, _ = _uniaxial(limited)
     res = solve(fragile, path, log=logs.append)

@@ -20,15 +20,14 @@ of Appendix B).
 
 from __future__ import annotations
 
-import importlib
 import math
-import os
 from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
 
 from granucol.choices import DP_MATCHINGS
+from granucol.compiled import compiled
 from granucol.constitutive.assembly import Trial, assemble, elastic_trial, identity_jacobian
 from granucol.constitutive.base import (
     REGIME_ELASTIC,
@@ -93,15 +92,10 @@ MATCHINGS = DP_MATCHINGS
 def kernel_module() -> ModuleType | None:
     """The compiled point loops (:mod:`._cap_kernel`), or None for the numpy reference.
 
-    None where numba is not installed or ``GRANUCOL_NUMBA=0``; the import (numba, and the
-    machine code from its cache) happens at the first update, not with granucol.
+    None where numba is not installed or ``GRANUCOL_NUMBA=0`` (:func:`granucol.compiled.compiled`);
+    the import happens at the first update, not with granucol.
     """
-    if os.environ.get("GRANUCOL_NUMBA", "1").strip().lower() in ("0", "false", "no", "off"):
-        return None
-    try:
-        return importlib.import_module("granucol.constitutive._cap_kernel")
-    except ImportError:
-        return None
+    return compiled("granucol.constitutive._cap_kernel")
 
 
 def drucker_prager_constants(

@@ -13,13 +13,12 @@ element matrices into the fixed ``data`` array with :func:`numpy.bincount`.
 
 from __future__ import annotations
 
-import importlib
-import os
 from types import ModuleType
 
 import numpy as np
 import scipy.sparse as sp
 
+from granucol.compiled import compiled
 from granucol.fem.elements import (
     edge_shape_derivatives,
     edge_shape_functions,
@@ -33,13 +32,8 @@ TWO_PI = 2.0 * np.pi
 
 def kernel() -> ModuleType | None:
     """The compiled stiffness loop (:mod:`._kernel_assembly`), or None for the numpy
-    reference (numba missing, or ``GRANUCOL_NUMBA=0`` as for the material updates)."""
-    if os.environ.get("GRANUCOL_NUMBA", "1").strip().lower() in ("0", "false", "no", "off"):
-        return None
-    try:
-        return importlib.import_module("granucol.fem._kernel_assembly")
-    except ImportError:
-        return None
+    reference (numba missing, or ``GRANUCOL_NUMBA=0``: :func:`granucol.compiled.compiled`)."""
+    return compiled("granucol.fem._kernel_assembly")
 
 
 class Assembler:

@@ -86,6 +86,7 @@ class System:
         tangent: str = "material",
         tangent_step: float = 1e-8,
         counters: SolverCounters | None = None,
+        assembler: Assembler | None = None,
     ):
         if tangent not in ("material", "numerical"):
             raise ValueError(f"tangent must be 'material' or 'numerical', got {tangent!r}")
@@ -97,7 +98,9 @@ class System:
         self.tangent_step = float(tangent_step)
         self.problem = problem
         self.mesh = mesh = problem.mesh
-        self.asm = Assembler(mesh)
+        # a system on the same mesh (the stages of one run) hands over its assembler
+        same_mesh = assembler is not None and assembler.mesh is mesh
+        self.asm = assembler if same_mesh else Assembler(mesh)
         self.linear_solver = linear_solver
         self.solver = linear.resolve(linear_solver)
         self.n_dofs = nd = mesh.n_dofs
@@ -127,7 +130,7 @@ class System:
         self._d_el = np.asarray(problem.material.elastic_tangent(4), dtype=float)
         self._d_el_norm = float(np.abs(self._d_el).max())
         # a material whose tangent never changes (linear elasticity): its stiffness is
-        # assembled once, on first use, and only copied for each Newton matrix
+        # assembled once, with the scales, and only copied for each Newton matrix
         self._constant_tangent = (bool(getattr(problem.material, "constant_tangent", False))
                                   and tangent == "material")
         self._k_constant = None
@@ -294,14 +297,11 @@ class System:
     def stiffness(self, tangent: np.ndarray, opts: SolverOptions):
         """The material stiffness of a Newton matrix (a new CSR matrix: callers add to it).
 
-        Assembled from :meth:`newton_tangent`, or copied from the one assembled at the first
-        call for a material with a constant tangent.
+        Assembled from :meth:`newton_tangent`, or, for a material with a constant tangent,
+        copied from the one :meth:`_scales` assembled with the system.
         """
-        if not self._constant_tangent:
+        if self._k_constant is None:
             return self.asm.stiffness(self.newton_tangent(tangent, opts))
-        if self._k_constant is None:  # once: numpy, not worth loading numba for
-            self._k_constant = self.asm.stiffness(self.newton_tangent(tangent, opts),
-                                                  compiled=False)
         return self._k_constant.copy()
 
     def newton_tangent(self, tangent: np.ndarray, opts: SolverOptions) -> np.ndarray:

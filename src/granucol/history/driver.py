@@ -75,8 +75,10 @@ class HistoryRun:
         area = math.pi * c.column.radius**2
         scale = 1e-6 * area * max(c.history.preload, c.loading.support,
                                   c.material.unit_weight * c.column.length, 1e-6 * c.material.E)
+        earlier = self.stages[-1].system if self.stages else None  # same mesh: its assembler
         return StageSystem(self.problem(top, bottom, body_ramp), extra=extra, offset=offset,
-                           force_scale=scale, counters=self.counters)
+                           force_scale=scale, counters=self.counters,
+                           assembler=earlier.asm if earlier is not None else None)
 
     def offset_of(self, nodes: np.ndarray) -> np.ndarray:
         """The current axial displacements of ``nodes`` (a platen put on where they are)."""

@@ -15,7 +15,7 @@ from typing import Any
 from granucol.history.driver import HistoryRun, detached
 from granucol.history.stages import Increment, record, stage_start
 from granucol.mobilization.janssen import janssen_estimate
-from granucol.mobilization.onset import bracket_sliding, locate_sliding
+from granucol.mobilization.onset import PlatenRun, bracket_sliding, locate_sliding
 
 __all__ = ["PUSH_STAGE", "Onset", "Push", "onset_scale", "push_to_onset", "slides_at_once",
            "stress_free_and_unheld"]
@@ -23,7 +23,7 @@ __all__ = ["PUSH_STAGE", "Onset", "Push", "onset_scale", "push_to_onset", "slide
 PUSH_STAGE = "push"
 
 
-class Push:
+class Push(PlatenRun):
     """The platen on the loaded end, started where that end is after the history."""
 
     def __init__(self, run: HistoryRun, rough_platen: bool):
@@ -52,29 +52,9 @@ class Push:
     def loaded(self, inc: Increment) -> float:
         return inc.top_force if self.direction == "down" else inc.bottom_force
 
-    def velocity_ratio(self, before: Increment, after: Increment) -> float:
-        d_top = after.top_displacement - before.top_displacement
-        d_bot = after.bottom_displacement - before.bottom_displacement
-        loaded, far = (d_top, d_bot) if self.direction == "down" else (d_bot, d_top)
-        return far / loaded if loaded != 0 else 0.0
-
-    def advance(self, state, t_end: float, dt: float | None = None, min_fraction: float = 1e-4):
-        from granucol.fem import LoadPath, iter_solve
-
-        span = t_end - state.t
-        path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
-                        dt_max=dt or span, easy_iterations=25, growth=2.0)
-        return list(iter_solve(self.problem, path, start=state, system=self.system))
-
     def start_step(self):
         """The history's last state as a step of the push (t = 0)."""
-        from granucol.fem import StepResult
-
-        st = self.start
-        g = self.system.evaluate(st.u, st, 0.0, "none").g
-        reactions = self.system.reactions(g, st, 0.0)
-        return StepResult(step=st.step, t=0.0, dt=0.0, state=st, iterations=0, residuals=[],
-                          reactions=reactions, force_balance_error=reactions["force_balance_error"])
+        return self.step_at(self.start)
 
 
 @dataclass

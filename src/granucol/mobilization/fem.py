@@ -32,13 +32,13 @@ from granucol.mobilization.fem_result import (
     FemStep,
 )
 from granucol.mobilization.janssen import janssen_estimate
-from granucol.mobilization.onset import bracket_sliding, locate_sliding
+from granucol.mobilization.onset import PlatenRun, bracket_sliding, locate_sliding
 
 __all__ = ["MOBILIZATION_MESH", "RIGID_RATIO", "FemMobilization", "FemStep", "MobilizationRun",
            "fem_mobilization"]
 
 
-class MobilizationRun:
+class MobilizationRun(PlatenRun):
     """Builds the FE mobilization problem of a case and drives it (thesis 6.3.2b)."""
 
     def __init__(self, case, control: str, contact: str, rough_platen: bool):
@@ -90,7 +90,7 @@ class MobilizationRun:
         top, bottom = (held, ramped) if self.direction == "down" else (ramped, held)
         stage = Problem(mesh=p.mesh, material=p.material, wall=p.wall, top=top, bottom=bottom,
                         body_force=p.body_force, ramp_body_force=True)
-        system = System(stage, counters=self.system.counters)
+        system = System(stage, counters=self.system.counters, assembler=self.system.asm)
         path = LoadPath(t_end=1.0, dt=0.5, dt_max=1.0, dt_min=0.125, growth=2.0,
                         easy_iterations=25)
         # the active set starts open: a stress-free column presses on no wall node. From
@@ -108,16 +108,6 @@ class MobilizationRun:
         state.t, state.dt, state.step = 0.0, 0.0, 0
         return state
 
-    def start_step(self, state):
-        """A state as a step of the push (no increment: its reactions only)."""
-        from granucol.fem import StepResult
-
-        g = self.system.evaluate(state.u, state, state.t, "none").g
-        reactions = self.system.reactions(g, state, state.t)
-        return StepResult(step=state.step, t=state.t, dt=0.0, state=state, iterations=0,
-                          residuals=[], reactions=reactions,
-                          force_balance_error=reactions["force_balance_error"])
-
     def record(self, step) -> FemStep:
         from granucol.fem import SLIP
 
@@ -131,28 +121,6 @@ class MobilizationRun:
         loaded = r["top"] if self.direction == "down" else r["bottom"]
         return FemStep(step.t, loaded, r["top"], r["bottom"], top_u, bot_u, slip,
                        step.iterations, step.force_balance_error)
-
-    def velocity_ratio(self, before: FemStep, after: FemStep) -> float:
-        d_top = after.top_displacement - before.top_displacement
-        d_bot = after.bottom_displacement - before.bottom_displacement
-        loaded, far = (d_top, d_bot) if self.direction == "down" else (d_bot, d_top)
-        return far / loaded if loaded != 0 else 0.0
-
-    def advance(self, state, t_end: float, dt: float | None = None,
-                min_fraction: float = 1e-4):
-        """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError).
-
-        ``min_fraction`` of the span is the smallest increment before giving up
-        (bisection probes use a large one: a failure there is an answer).
-        """
-        from granucol.fem import LoadPath, iter_solve
-
-        span = t_end - state.t
-        # plastic steps with a changing contact set take 10-20 Newton iterations; grow the
-        # increment after any step that converged without a cut-back
-        path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
-                        dt_max=dt or span, easy_iterations=25, growth=2.0)
-        return list(iter_solve(self.problem, path, start=state, system=self.system))
 
 
 @dataclass
@@ -225,7 +193,7 @@ def fem_mobilization(
     if control == "displacement":
         E, nu = case.material.E, case.material.nu
         M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
-        first = run.start_step(run.supported_start())
+        first = run.step_at(run.supported_start())
         trace.add(run.record(first))
         # first increments of a fifth of the elastic estimate of the onset displacement
         lo, hi = bracket_sliding(run, first, sigma_j * case.column.length / M,
@@ -285,15 +253,11 @@ def _bisect_equilibrium(run: MobilizationRun, trace: Trace, good, a: float, b: f
 def _result(run: MobilizationRun, trace: Trace, onset: Onset, seconds: float
             ) -> FemMobilization:
     """The onset state as a result: reactions, wall profile and loaded-face stresses."""
-    from granucol.fem import StepResult
     from granucol.fem.results import face_section, wall_profile
 
     state = onset.state
-    ev_g = run.system.evaluate(state.u, state, state.t, "none").g
-    reactions = run.system.reactions(ev_g, state, state.t)
-    step_at = StepResult(step=state.step, t=state.t, dt=0.0, state=state, iterations=0,
-                         residuals=[], reactions=reactions,
-                         force_balance_error=reactions["force_balance_error"])
+    step_at = run.step_at(state)
+    reactions = step_at.reactions
     rec = run.record(step_at)
     if onset.record is None:  # force control: the bisection's last state ends the curve
         trace.steps.append(rec)

@@ -3,7 +3,7 @@
 A platen drives the loaded end; the column is mobilized when it moves as a rigid body, the
 far end as fast as the loaded end (velocity ratio >= :data:`RIGID_RATIO` over a probe
 increment). Used by :func:`granucol.mobilization.fem_mobilization` and by the push after a
-load history (:mod:`granucol.history.push`), through a :class:`Drive`.
+load history (:mod:`granucol.history.push`), both a :class:`PlatenRun`.
 
 :func:`bracket_sliding` grows the platen increments until the far end follows;
 :func:`locate_sliding` then narrows the bracket to ``tolerance`` (relative). A state
@@ -19,30 +19,62 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
 from granucol.errors import ConvergenceError
 from granucol.mobilization.fem_result import RIGID_RATIO
 
-__all__ = ["Drive", "Sliding", "bracket_sliding", "locate_sliding", "stick_margin"]
+__all__ = ["PlatenRun", "Sliding", "bracket_sliding", "locate_sliding",
+           "stick_margin"]
 
 
-class Drive(Protocol):
-    """A platen-driven run: t is the platen displacement (mm)."""
+class PlatenRun:
+    """A platen-driven run, t the platen displacement (mm): what the mobilization test and
+    the push after a history share.
 
+    Subclasses set ``problem`` and ``system`` (the platen-driven problem) and ``direction``
+    (``down``: the top is the loaded end), and provide ``record(step)``, a record with
+    ``top_displacement`` and ``bottom_displacement``.
+    """
+
+    problem: Any  # granucol.fem.Problem
     system: Any  # granucol.fem.System
+    direction: str
 
     def advance(self, state, t_end: float, dt: float | None = None,
                 min_fraction: float = 1e-4) -> list:  # fmt: skip
-        """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError)."""
+        """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError).
 
-    def record(self, step) -> Any:
-        """A record of a step with ``top_displacement`` and ``bottom_displacement``."""
+        ``min_fraction`` of the span is the smallest increment before giving up
+        (bisection probes use a large one: a failure there is an answer).
+        """
+        from granucol.fem import LoadPath, iter_solve
+
+        span = t_end - state.t
+        # plastic steps with a changing contact set take 10-20 Newton iterations; grow the
+        # increment after any step that converged without a cut-back
+        path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
+                        dt_max=dt or span, easy_iterations=25, growth=2.0)
+        return list(iter_solve(self.problem, path, start=state, system=self.system))
 
     def velocity_ratio(self, before, after) -> float:
         """Far-end over loaded-end displacement between two records."""
+        d_top = after.top_displacement - before.top_displacement
+        d_bot = after.bottom_displacement - before.bottom_displacement
+        loaded, far = (d_top, d_bot) if self.direction == "down" else (d_bot, d_top)
+        return far / loaded if loaded != 0 else 0.0
+
+    def step_at(self, state):
+        """A state as a step (no increment: its reactions only, at the state's t)."""
+        from granucol.fem import StepResult
+
+        g = self.system.evaluate(state.u, state, state.t, "none").g
+        reactions = self.system.reactions(g, state, state.t)
+        return StepResult(step=state.step, t=state.t, dt=0.0, state=state, iterations=0,
+                          residuals=[], reactions=reactions,
+                          force_balance_error=reactions["force_balance_error"])
 
 
 @dataclass
@@ -67,7 +99,7 @@ def stick_margin(system, state) -> float:
     return float(np.min((phi - np.abs(state.lam_t))[stuck]))
 
 
-def bracket_sliding(drive: Drive, first, d_guess: float, limit: float,
+def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
                     on_step: Callable[[Any, Any], None] | None = None,
                     first_fraction: float = 0.2):
     """Growing platen increments from the step ``first`` until the far end follows.
@@ -117,7 +149,7 @@ class _Bracket:
         return self.hi[0].t
 
 
-def _slides(drive: Drive, reached, probe: float) -> bool:
+def _slides(drive: PlatenRun, reached, probe: float) -> bool:
     """Whether the column moves rigidly from ``reached`` on (a probe increment)."""
     if np.isfinite(stick_margin(drive.system, reached.state)):
         return False  # a stuck wall node does not move: no rigid motion
@@ -125,7 +157,7 @@ def _slides(drive: Drive, reached, probe: float) -> bool:
     return drive.velocity_ratio(drive.record(reached), drive.record(after)) >= RIGID_RATIO
 
 
-def _test(drive: Drive, br: _Bracket, t: float, probe: float) -> bool:
+def _test(drive: PlatenRun, br: _Bracket, t: float, probe: float) -> bool:
     """Solve at platen displacement t from the bracket's deforming end; narrow the bracket."""
     reached = drive.advance(br.lo[0].state, t)[-1]
     if _slides(drive, reached, probe):
@@ -147,7 +179,7 @@ def _predicted(br: _Bracket) -> float | None:
     return t_star if br.a < t_star < br.b else None
 
 
-def locate_sliding(drive: Drive, lo, hi, tolerance: float, predictions: int = 3) -> Sliding:
+def locate_sliding(drive: PlatenRun, lo, hi, tolerance: float, predictions: int = 3) -> Sliding:
     """Narrow the bracket ``lo``-``hi`` to ``tolerance * b`` (module docstring).
 
     At most ``predictions`` secant predictions that miss are tried, then it bisects. The
@@ -176,7 +208,7 @@ def locate_sliding(drive: Drive, lo, hi, tolerance: float, predictions: int = 3)
     return _with_ratio(drive, br.hi[0], probe, br)
 
 
-def _with_ratio(drive: Drive, step, probe: float, br: _Bracket) -> Sliding:
+def _with_ratio(drive: PlatenRun, step, probe: float, br: _Bracket) -> Sliding:
     record = drive.record(step)
     after = drive.advance(step.state, step.t + probe)[-1]
     return Sliding(step, record, (br.a, br.b), drive.velocity_ratio(record, drive.record(after)))
