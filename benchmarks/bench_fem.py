@@ -22,7 +22,9 @@
      compares matrices, not solvers. Each code's own solve path is listed
      apart, labelled as such.
 3. Sparse direct solvers on the 50 x 350 Newton matrix: SuperLU with COLAMD and
-   with MMD(A^T + A), PARDISO (pypardiso) and UMFPACK if installed.
+   with MMD(A^T + A), PARDISO (pypardiso) and UMFPACK if installed; then (3b) LAPACK's
+   banded LU in the mesh's narrow dof order against SuperLU over structured meshes from
+   8 x 16 to 150 x 150 (the measurement behind ``linear.band_worthwhile``).
 4. The uniaxial strain test with the cap model (20 x 25, 20 increments).
 
 Times are wall-clock medians (the machine may be shared: the load average is
@@ -337,6 +339,50 @@ def bench_linear_solvers() -> None:
         print("    UMFPACK: scikit-umfpack not installed")
 
 
+BAND_MESHES = ((8, 16), (20, 25), (75, 25), (25, 200), (150, 50), (50, 350), (50, 50), (80, 80),
+               (100, 100), (150, 150))
+
+
+def _newton_matrix(asm: Any, rng: np.random.Generator) -> sp.csr_matrix:
+    """An unsymmetric Newton-like matrix on the mesh's pattern, axis and one u_z held."""
+    D = np.eye(4) * 100.0 + rng.normal(scale=5.0, size=(asm.n_qp, 4, 4))
+    K = asm.stiffness(D)
+    free = np.ones(K.shape[0], dtype=bool)
+    free[2 * np.flatnonzero(asm.mesh.nodes[:, 0] == 0.0)] = False
+    free[2 * int(np.argmax(asm.mesh.nodes[:, 1])) + 1] = False
+    rows = np.repeat(np.arange(K.shape[0]), np.diff(K.indptr))
+    data = K.data * (free[rows] & free[K.indices])
+    data[(rows == K.indices) & ~free[rows]] = 1.0
+    return sp.csr_matrix((data, K.indices, K.indptr), shape=K.shape)
+
+
+def bench_band_sweep() -> None:
+    """LAPACK's banded LU in the narrow dof order against SuperLU, as the Newton step calls
+    them (linear.solve), over structured Q4 meshes; what "auto" picks for each."""
+    from granucol.fem import linear
+
+    rng = np.random.default_rng(0)
+    print("[3b] band LU (dgbsv) against SuperLU, factor + solve, min of repeats, ms")
+    meshes = BAND_MESHES[:5] if QUICK else BAND_MESHES
+    for nr, nz in meshes:
+        asm = Assembler(structured_mesh(R, L, nr, nz))
+        layout = asm.band_layout()
+        A = _newton_matrix(asm, rng)
+        b = rng.standard_normal(A.shape[0])
+        n_rep = 5 if A.shape[0] < 20000 else 2
+        t = paired({"band": lambda A=A, b=b, layout=layout: linear.solve(A, b, "band",
+                                                                         band=layout),
+                    "superlu": lambda A=A, b=b: linear.solve(A, b, "superlu")},
+                   repeat=n_rep)  # fmt: skip
+        x = linear.solve(A, b, "band", band=layout)
+        work = layout.n * layout.kl * (layout.kl + layout.ku)
+        print(f"    {nr:>3} x {nz:<3} n {layout.n:>6} kl {layout.kl:>3} "
+              f"(sqrt n {np.sqrt(layout.n):5.0f}) work {work:9.2e}: "
+              f"band {1e3 * min(t['band']):7.2f}, SuperLU {1e3 * min(t['superlu']):7.2f}, ratio "
+              f"{min(t['band']) / min(t['superlu']):.2f}; auto: {linear.resolve('auto', layout)};"
+              f" residual {np.linalg.norm(A @ x - b) / np.linalg.norm(b):.0e}")  # fmt: skip
+
+
 # ---------------------------------------------------------------- [4]
 def bench_uniaxial_cap() -> None:
     case = load_case("alumina-pmma")
@@ -361,6 +407,7 @@ if __name__ == "__main__":
     bench_friction()
     bench_skfem()
     bench_linear_solvers()
+    bench_band_sweep()
     bench_uniaxial_cap()
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
     print(f"total {time.perf_counter() - t_start:.0f} s; load average at the end "

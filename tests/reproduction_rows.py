@@ -612,9 +612,9 @@ ROWS: tuple[Row, ...] = (
         V("3.76", lambda: _us_penalty()["elastic"]["ratio_to_measured"]),
     ), slow=True),
     Row("fem-newton-uniaxial", "fem", "Newton, cap step (not in the thesis)", (
-        V("74", lambda: sum(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"])),
+        V("71", lambda: sum(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"])),
         V("20", lambda: len(cli("fem", "uniaxial-strain")["newton"])),
-        V("17", lambda: cli("fem", "uniaxial-strain")["newton"][0]["iterations"]),
+        V("14", lambda: cli("fem", "uniaxial-strain")["newton"][0]["iterations"]),
         V("3", lambda: max(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"][1:])),
         V("3", lambda: min(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"][1:])),
     )),

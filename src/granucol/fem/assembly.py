@@ -19,6 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from granucol.compiled import compiled
+from granucol.fem import linear
 from granucol.fem.elements import (
     edge_shape_derivatives,
     edge_shape_functions,
@@ -77,6 +78,7 @@ class Assembler:
         self.n_dofs = mesh.n_dofs
         self._build_pattern()
         self._build_strain_operator()
+        self._band: linear.BandLayout | None = None
 
     # ------------------------------------------------------------ pattern
     def _build_pattern(self) -> None:
@@ -134,6 +136,20 @@ class Assembler:
         return sp.csr_matrix(
             (values, self._indices.copy(), self._indptr.copy()), shape=(self.n_dofs,) * 2
         )
+
+    def band_layout(self) -> linear.BandLayout:
+        """The pattern in LAPACK's band storage (made once): the narrowest of the node
+        orders along r first, along z first, the mesh's own and reverse Cuthill-McKee.
+        A slender column numbered across its short side has a narrow band (75 x 25 Q4:
+        kl = 55 of 3,952 dofs)."""
+        if self._band is None:
+            nodes = self.mesh.nodes
+            orders = []
+            for primary, secondary in ((0, 1), (1, 0)):
+                node_order = np.lexsort((nodes[:, secondary], nodes[:, primary]))
+                orders.append(np.stack([2 * node_order, 2 * node_order + 1], axis=1).ravel())
+            self._band = linear.band_layout(self._indptr, self._indices, orders)
+        return self._band
 
     # ------------------------------------------------------------ fields
     def strain(self, u: np.ndarray) -> np.ndarray:

@@ -1,6 +1,9 @@
 """Sparse direct solvers behind one function, chosen by measurement.
 
-``"superlu"`` (scipy, always present) is the default and the fallback.
+``"band"`` (LAPACK's banded LU with partial pivoting, ``dgbsv``, through scipy) is what
+``"auto"`` picks for the slender structured meshes of a column, whose dofs can be ordered
+into a narrow band (:class:`BandLayout`, :func:`band_worthwhile`); ``"superlu"`` (scipy,
+always present) for the rest, and the fallback.
 ``"umfpack"`` (scikit-umfpack), ``"pardiso"`` (pypardiso) and
 ``"cholmod"`` (scikit-sparse; symmetric positive definite systems only,
 i.e. no slipping friction, whose row coupling makes the matrix
@@ -12,17 +15,123 @@ benchmarks/bench_fem.py; see docs/fem.md).
 from __future__ import annotations
 
 import importlib.util
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-SOLVERS = ("auto", "superlu", "umfpack", "pardiso", "cholmod")
+SOLVERS = ("auto", "superlu", "band", "umfpack", "pardiso", "cholmod")
 AUTO_ORDER = ("superlu", "pardiso", "umfpack")
+#: the largest band storage (bytes) "auto" accepts
+BAND_MAX_BYTES = 256 * 2**20
+#: below this many multiply-adds (n kl (kl + ku)) "auto" takes the band even where the band
+#: is wider than sqrt(n); measured, benchmarks/bench_fem.py section 3
+BAND_MAX_WORK = 8e8
+
+
+@dataclass(frozen=True)
+class BandLayout:
+    """A fixed CSR pattern in LAPACK's band storage: the dof order that narrows the band,
+    the half bandwidths and, for every stored entry, its slot in that storage.
+
+    LAPACK's ``ab`` is (2 kl + ku + 1, n) in Fortran order with ``A[i, j]`` at
+    ``ab[kl + ku + i - j, j]`` (the first kl rows are room for the pivoting's fill);
+    ``slots`` index the C-ordered (n, 2 kl + ku + 1) array that is its transpose.
+    """
+
+    perm: np.ndarray  # position in the band order -> dof
+    kl: int
+    ku: int
+    slots: np.ndarray  # CSR entry -> flat slot in the band storage
+    indptr: np.ndarray
+    indices: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return int(self.perm.size)
+
+    @property
+    def ldab(self) -> int:
+        return 2 * self.kl + self.ku + 1
+
+    @property
+    def nbytes(self) -> int:
+        return 8 * self.ldab * self.n
+
+    def matches(self, A: sp.csr_matrix) -> bool:
+        """Whether ``A`` has exactly this pattern (the same arrays, or equal ones)."""
+        if A.shape != (self.n, self.n) or A.nnz != self.slots.size:
+            return False
+        if A.indices is self.indices and A.indptr is self.indptr:
+            return True
+        return bool(np.array_equal(A.indptr, self.indptr)
+                    and np.array_equal(A.indices, self.indices))  # fmt: skip
+
+
+def band_layout(indptr: np.ndarray, indices: np.ndarray,
+                orders: Sequence[np.ndarray] = ()) -> BandLayout:  # fmt: skip
+    """The layout of a CSR pattern in the narrowest band of the candidate dof orders.
+
+    Candidates: ``orders`` (each a permutation: position -> dof; the mesh's node orders, say),
+    the pattern's own order and reverse Cuthill-McKee.
+    """
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    n = indptr.size - 1
+    rows = np.repeat(np.arange(n), np.diff(indptr))
+    cols = np.asarray(indices, dtype=np.int64)
+    pattern = sp.csr_matrix((np.ones(cols.size), cols, indptr), shape=(n, n))
+    candidates = [np.arange(n), *(np.asarray(o, dtype=np.int64) for o in orders),
+                  reverse_cuthill_mckee(pattern, symmetric_mode=False).astype(np.int64)]
+    best = None
+    for perm in candidates:
+        pos = np.empty(n, dtype=np.int64)
+        pos[perm] = np.arange(n)
+        d = pos[rows] - pos[cols]
+        kl, ku = int(max(d.max(initial=0), 0)), int(max(-d.min(initial=0), 0))
+        if best is None or kl + ku < best[1] + best[2]:
+            best = (perm, kl, ku, pos)
+    perm, kl, ku, pos = best
+    slots = pos[cols] * (2 * kl + ku + 1) + (kl + ku + pos[rows] - pos[cols])
+    return BandLayout(perm, kl, ku, slots, indptr, indices)
+
+
+def band_worthwhile(layout: BandLayout) -> bool:
+    """Whether ``"auto"`` takes the band: it fits :data:`BAND_MAX_BYTES` and is narrow
+    (kl <= sqrt(n)) or cheap (n kl (kl + ku) <= :data:`BAND_MAX_WORK`).
+
+    Measured against SuperLU (MMD(A^T + A)) on structured Q4/Q8 column meshes, one BLAS
+    thread: 0.13-0.77 of SuperLU's time where this holds (75 x 25: 3.8 ms against 9.0 ms,
+    50 x 350: 98 ms against 165 ms), 1.09-1.17 on the 100 x 100 and 150 x 150 squares,
+    where it does not (benchmarks/bench_fem.py, section 3).
+    """
+    work = layout.n * layout.kl * (layout.kl + layout.ku)
+    narrow = layout.kl <= math.sqrt(layout.n) or work <= BAND_MAX_WORK
+    return layout.nbytes <= BAND_MAX_BYTES and narrow
+
+
+def solve_band(layout: BandLayout, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+    """Solve A x = b by LAPACK's banded LU (``dgbsv``, partial pivoting) in ``layout``."""
+    from scipy.linalg import lapack
+
+    ab_t = np.zeros((layout.n, layout.ldab))
+    ab_t.ravel()[layout.slots] = A.data
+    perm = layout.perm
+    _, _, x, info = lapack.dgbsv(layout.kl, layout.ku, ab_t.T, b[perm],
+                                 overwrite_ab=1, overwrite_b=1)  # fmt: skip
+    if info > 0:
+        raise RuntimeError(f"Factor is exactly singular (band LU, pivot {info})")
+    if info < 0:
+        raise ValueError(f"dgbsv: illegal argument {-info}")
+    out = np.empty_like(x)
+    out[perm] = x
+    return out
 
 
 def available() -> list[str]:
-    out = ["superlu"]
+    out = ["superlu", "band"]
     if importlib.util.find_spec("scikits") and importlib.util.find_spec("scikits.umfpack"):
         out.append("umfpack")
     if importlib.util.find_spec("pypardiso"):
@@ -32,24 +141,36 @@ def available() -> list[str]:
     return out
 
 
-def resolve(name: str) -> str:
+def resolve(name: str, band: BandLayout | None = None) -> str:
+    """The solver a name stands for; ``"auto"``: ``"band"`` where ``band`` is given and
+    :func:`band_worthwhile`, else the first installed of :data:`AUTO_ORDER`."""
     if name not in SOLVERS:
         raise ValueError(f"unknown linear solver {name!r}; expected one of {SOLVERS}")
     have = available()
     if name == "auto":
+        if band is not None and band_worthwhile(band):
+            return "band"
         return next(s for s in AUTO_ORDER if s in have)
     if name not in have:
         raise ValueError(f"linear solver {name!r} is not installed (available: {have})")
     return name
 
 
-def solve(A: sp.spmatrix, b: np.ndarray, name: str = "superlu", symmetric: bool = False):
-    """Solve A x = b with the named direct solver (already resolved)."""
+def solve(A: sp.spmatrix, b: np.ndarray, name: str = "superlu", symmetric: bool = False,
+          band: BandLayout | None = None) -> np.ndarray:
+    """Solve A x = b with the named direct solver (already resolved); ``"band"`` in the
+    layout ``band`` where A has its pattern, else in a layout made for A."""
     A = sp.csr_matrix(A)
+    if name == "band":
+        if band is None or not band.matches(A):
+            band = band_layout(A.indptr, A.indices)
+        return solve_band(band, A, b)
     if name == "pardiso":
         import pypardiso
 
         return pypardiso.spsolve(A, b)
+    import scipy.sparse.linalg as spla  # here: the band path needs none of it (60 ms)
+
     if name == "umfpack":
         return spla.spsolve(A.tocsc(), b, use_umfpack=True)
     if name == "cholmod" and symmetric:

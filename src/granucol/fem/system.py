@@ -102,7 +102,9 @@ class System:
         same_mesh = assembler is not None and assembler.mesh is mesh
         self.asm = assembler if same_mesh else Assembler(mesh)
         self.linear_solver = linear_solver
-        self.solver = linear.resolve(linear_solver)
+        #: the Newton matrices' pattern in band storage, where a band solver may be used
+        self.band = self.asm.band_layout() if linear_solver in ("auto", "band") else None
+        self.solver = linear.resolve(linear_solver, self.band)
         self.n_dofs = nd = mesh.n_dofs
         self.top_nodes, self.bottom_nodes = mesh.top_nodes, mesh.bottom_nodes
         self.f_top = self.asm.pressure_load(mesh.top_edges, 1.0, +1.0)

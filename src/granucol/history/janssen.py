@@ -57,7 +57,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = ["JanssenHistory", "janssen_history", "loading_profile", "reversal_depth",
            "residual_profile", "unloading_profile"]
@@ -105,6 +104,8 @@ def reversal_depth(p: float, p_release: float, gamma: float, lam: float, lam_u: 
 
     if gap(length) <= 0.0:
         return length
+    from scipy.optimize import brentq  # here, not at import: every mobilize command imports this
+
     return float(brentq(gap, 0.0, length, xtol=1e-12 * max(length, 1.0), rtol=1e-14))
 
 
