@@ -157,3 +157,21 @@ def test_a_unit_of_the_wrong_dimension_still_fails_as_before(text, dimension, me
 
     with pytest.raises(InputError, match=message):
         to_internal(text, dimension)
+
+
+def test_the_fem_mobilization_path_imports_no_optimizer_and_no_sparse_linalg():
+    """``mobilize --method fem`` on the reference case: its Newton matrices go to the band
+    solver (scipy.linalg.lapack), so neither scipy.optimize (the load-history Janssen root)
+    nor scipy.sparse.linalg (SuperLU) is imported for it (0.3 s and 0.06 s of start-up)."""
+    imported, out = _imported(
+        "from granucol.cli import run\n"
+        "import granucol.history, granucol.mobilization\n"
+        "from granucol.cases import load_case\n"
+        "from granucol.fem.problems import mesh_from_case\n"
+        "from granucol.fem.assembly import Assembler\n"
+        "from granucol.fem import linear\n"
+        "mesh = mesh_from_case(load_case(), 150.0, (75, 25))\n"
+        "print(linear.resolve('auto', Assembler(mesh).band_layout()))",
+        ("scipy.optimize", "scipy.sparse.linalg", "scipy.stats"))
+    assert imported == []
+    assert out.strip() == "band"

@@ -85,6 +85,27 @@ def test_internal_force_of_a_linear_stress_field_is_k_u(assembler):
                                atol=1e-12 * np.abs(K @ u).max())
 
 
+def test_compiled_weak_points_are_the_reference_test():
+    """The tangent-floor test (every |D_ij| below a limit) compiled and in numpy, with the
+    edge cases: an entry exactly at the limit, a nan (never weak), an inf, all zero."""
+    from granucol.fem.assembly import kernel
+
+    if kernel() is None:
+        pytest.skip("numba not installed or GRANUCOL_NUMBA=0")
+    rng = np.random.default_rng(8)
+    D = rng.normal(scale=1e-3, size=(200, 4, 4)) * rng.choice([1e-4, 1.0, 10.0], (200, 1, 1))
+    D[0] = 0.0
+    D[1, 2, 3] = np.nan
+    D[2, 0, 0] = -np.inf
+    D[3] = 0.0
+    D[3, 1, 1] = 1e-4  # exactly the limit: not below it
+    limit = 1e-4
+    reference = np.abs(D).reshape(200, -1).max(axis=1) < limit
+    np.testing.assert_array_equal(kernel().weak_points(D, limit), reference)
+    assert reference[0] and not reference[1] and not reference[2] and not reference[3]
+    assert 0 < reference.sum() < 200
+
+
 def test_compiled_stiffness_is_the_reference_assembly(assembler):
     """The numba loop (B's axisymmetric layout) and the einsum reference: the same K."""
     from granucol.fem.assembly import kernel

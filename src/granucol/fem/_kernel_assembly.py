@@ -47,3 +47,20 @@ def stiffness_data(B, weights, D, scatter, nnz):  # pragma: no cover - compiled
             for c in range(nd):
                 data[scatter[base + a * nd + c]] += ke[a, c]
     return data
+
+
+@numba.njit(cache=True, nogil=True)
+def weak_points(D, limit):  # pragma: no cover - compiled
+    """Points whose tangent (npts, 4, 4) has every |entry| below ``limit`` (the numpy
+    reference: ``np.abs(D).reshape(npts, -1).max(axis=1) < limit``)."""
+    npts = D.shape[0]
+    weak = np.empty(npts, dtype=np.bool_)
+    for p in range(npts):
+        big = 0.0
+        for i in range(4):
+            for j in range(4):
+                v = abs(D[p, i, j])
+                if v > big or v != v:  # nan: not weak (the reference's max is nan)
+                    big = v if v == v else np.inf
+        weak[p] = big < limit
+    return weak

@@ -138,8 +138,8 @@ class Assembler:
         )
 
     def band_layout(self) -> linear.BandLayout:
-        """The pattern in LAPACK's band storage (made once): the narrowest of the node
-        orders along r first, along z first, the mesh's own and reverse Cuthill-McKee.
+        """The pattern in LAPACK's band storage (made once): the narrower of the node
+        orders along r first and along z first (or the mesh's own).
         A slender column numbered across its short side has a narrow band (75 x 25 Q4:
         kl = 55 of 3,952 dofs)."""
         if self._band is None:

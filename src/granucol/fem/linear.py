@@ -74,17 +74,20 @@ def band_layout(indptr: np.ndarray, indices: np.ndarray,
                 orders: Sequence[np.ndarray] = ()) -> BandLayout:  # fmt: skip
     """The layout of a CSR pattern in the narrowest band of the candidate dof orders.
 
-    Candidates: ``orders`` (each a permutation: position -> dof; the mesh's node orders, say),
-    the pattern's own order and reverse Cuthill-McKee.
+    Candidates: the pattern's own order and ``orders`` (each a permutation: position -> dof;
+    the mesh's node orders, say), or reverse Cuthill-McKee where none are given (on the
+    column meshes it is wider than the order across the short side: 105 against 55 at
+    75 x 25; and scipy.sparse.csgraph imports scipy.sparse.linalg, 60 ms).
     """
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
-
     n = indptr.size - 1
     rows = np.repeat(np.arange(n), np.diff(indptr))
     cols = np.asarray(indices, dtype=np.int64)
-    pattern = sp.csr_matrix((np.ones(cols.size), cols, indptr), shape=(n, n))
-    candidates = [np.arange(n), *(np.asarray(o, dtype=np.int64) for o in orders),
-                  reverse_cuthill_mckee(pattern, symmetric_mode=False).astype(np.int64)]
+    candidates = [np.arange(n), *(np.asarray(o, dtype=np.int64) for o in orders)]
+    if len(candidates) == 1:
+        from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+        pattern = sp.csr_matrix((np.ones(cols.size), cols, indptr), shape=(n, n))
+        candidates.append(reverse_cuthill_mckee(pattern, symmetric_mode=False).astype(np.int64))
     best = None
     for perm in candidates:
         pos = np.empty(n, dtype=np.int64)

@@ -105,12 +105,10 @@ def solve_linear(system: System, K: sp.csr_matrix, lin: _Linearization,
                  symmetric: bool) -> np.ndarray:  # fmt: skip
     """The Newton step: K du = -r on the free dofs, du = du_c on the constrained ones."""
     mask, du_c = lin.mask, lin.du_c
-    free = ~mask
     rhs_c = np.where(mask, du_c, 0.0)
     b = -lin.residual - K @ rhs_c
     b[mask] = rhs_c[mask]
-    data = K.data.copy()
-    data *= free[system.row_of] & free[system.col_of]
+    data = K.data * system.kept_entries(mask)
     data[system.diag_pos[mask]] = 1.0
     A = sp.csr_matrix((data, K.indices, K.indptr), shape=K.shape)
     try:

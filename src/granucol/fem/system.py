@@ -18,6 +18,7 @@ import numpy as np
 from granucol.constitutive.base import TangentKind, failed
 from granucol.fem import linear
 from granucol.fem.assembly import Assembler
+from granucol.fem.assembly import kernel as assembly_kernel
 from granucol.fem.contact import ContactLaw, WallDofs, contact_law
 from granucol.fem.fingerprint import fingerprint_components, fingerprint_hash
 from granucol.fem.problem import Problem
@@ -136,6 +137,7 @@ class System:
         self._constant_tangent = (bool(getattr(problem.material, "constant_tangent", False))
                                   and tangent == "material")
         self._k_constant = None
+        self._kept: tuple[np.ndarray, np.ndarray] | None = None  # see kept_entries
         self.c_scale, self.k_scale = self._scales()
         self.contact: ContactLaw = contact_law(self.wall, self.dofs, self.c_scale, self.asm,
                                                self.diag_pos)  # fmt: skip
@@ -319,13 +321,29 @@ class System:
         line search can only reject; 0.1 is too stiff (the first increment of
         the mobilization test fails), 1e-4 converges fastest.
         """
-        size = np.abs(tangent).reshape(tangent.shape[0], -1).max(axis=1)
-        weak = size < opts.tangent_floor * self._d_el_norm
+        limit = opts.tangent_floor * self._d_el_norm
+        compiled = assembly_kernel()
+        if compiled is not None and tangent.dtype == np.float64 and tangent.ndim == 3:
+            weak = compiled.weak_points(tangent, limit)  # one pass, no temporaries
+        else:
+            weak = np.abs(tangent).reshape(tangent.shape[0], -1).max(axis=1) < limit
         if not np.any(weak):
             return tangent
         out = tangent.copy()
         out[weak] += opts.tangent_floor * self._d_el
         return out
+
+    def kept_entries(self, mask: np.ndarray) -> np.ndarray:
+        """1.0 for the Newton matrix entries in a free row and a free column, else 0.0
+        (``mask``: the constrained dofs); the last mask's is kept, as the contact set of
+        an increment settles after its first iterations."""
+        last = self._kept
+        if last is not None and np.array_equal(last[0], mask):
+            return last[1]
+        free = ~mask
+        kept = (free[self.row_of] & free[self.col_of]).astype(float)
+        self._kept = (mask.copy(), kept)
+        return kept
 
     def reactions(self, ev_g: np.ndarray, st: SolverState, t: float) -> dict[str, float]:
         """Face, wall and body forces of a converged state (N, see :class:`StepResult`)."""
