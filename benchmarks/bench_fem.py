@@ -288,8 +288,8 @@ def bench_skfem() -> None:
     if not same_order:
         print(f"    granucol's K in scikit-fem's dof order: {_fmt(t['gc solve (skfem order)'])}")
     print(f"    (solve: condense + SuperLU {SUPERLU['permc_spec']}, one routine for both matrices)")
-    print(f"    own paths: granucol solve(problem) (System, Newton matrix, SuperLU) "
-          f"{_fmt(t['gc own: solve(problem)'])}; scikit-fem condense + skfem.solve "
+    print(f"    own paths: granucol solve(problem) (System, Newton matrix, its auto solver: "
+          f"the band LU) {_fmt(t['gc own: solve(problem)'])}; scikit-fem condense + skfem.solve "
           f"(scipy spsolve) {_fmt(t['sk own: condense + solve'])}")  # fmt: skip
     fixed_set = np.zeros(mesh.n_dofs, dtype=bool)
     fixed_set[fixed] = True
