@@ -232,3 +232,19 @@ def test_known_support_without_a_support_column_exits_2(cli, tmp_path):
     code, out, err = cli("mobilize", "fit", str(path), "--fit-support", "--json")
     assert code == 0, err
     assert json.loads(out)["support"] > 0
+
+
+def test_mobilize_commands_close_the_figures_they_wrote(cli, tmp_path):
+    """pyplot keeps every open figure: commands run in-process must not pile them up."""
+    from granucol.plots import pyplot
+
+    plt = pyplot()
+    plt.close("all")
+    code, _, err = cli("mobilize", "--method", "janssen", "--out", str(tmp_path / "a"))
+    assert code == 0, err
+    assert len(list((tmp_path / "a").glob("*.png"))) == 3  # figs 2.9, 6.20, 6.21
+    code, _, err = cli("mobilize", "study", "--method", "janssen", "--scheduler", "inline",
+                       "--vary", "wall.mu=0.3,0.4", "--out", str(tmp_path / "b"))
+    assert code == 0, err
+    assert list((tmp_path / "b").glob("*.png"))
+    assert plt.get_fignums() == []

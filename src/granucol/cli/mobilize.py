@@ -231,6 +231,16 @@ def _write_outputs(outputs: Outputs, c, results: dict, fem_result) -> None:
             "loading_force_N": curve["loading_force"]}))
     for name, figure in figures.items():
         outputs.write(name, lambda p, f=figure: save_figure(p, f))
+    _close(figures.values())
+
+
+def _close(figures) -> None:
+    """Close written figures: pyplot keeps every open one (a session running many commands
+    in-process, such as the tests, would accumulate them)."""
+    from granucol.plots import pyplot
+
+    for figure in figures:
+        pyplot().close(figure)
 
 
 @mobilize_app.command("study")
@@ -332,6 +342,7 @@ def _finish_mobilize_study(c, method, grid, result, data, folder, as_json) -> No
     studies.write_csv_table(csv_path, result, {"sigma_load_janssen": janssen_rows})
     for name, figure in figures.items():
         save_figure(folder / name, figure)
+    _close(figures.values())
 
     def render() -> None:
         con = console()
@@ -398,6 +409,7 @@ def mobilize_fit_command(
                                                support)
         outputs.write("mobilization_fit.json", lambda p: write_json(p, payload))
         outputs.write("mobilization_fit.png", lambda p: save_figure(p, figure))
+        _close([figure])
 
     def render() -> None:
         con = console()

@@ -195,8 +195,15 @@ def dp_update(stress, state, dstrain, mode, K, G, E, alpha, k, m, P):
     return stress_new, state_new, tangent, status
 
 
+_VOIGT: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
 def _voigt(ncomp: int):
-    return unit_m(ncomp), deviatoric_projector(ncomp)
+    """``m`` and the deviatoric projector for ``ncomp`` (made once: the kernels only read
+    them)."""
+    if ncomp not in _VOIGT:
+        _VOIGT[ncomp] = (unit_m(ncomp), deviatoric_projector(ncomp))
+    return _VOIGT[ncomp]
 
 
 def update_dp(mat, stress, state, dstrain, tangent="consistent"):

@@ -92,7 +92,10 @@ def status_bits(status: np.ndarray) -> np.ndarray:
 def signed_status(bits: np.ndarray) -> np.ndarray:
     """Status from a bit field: negative where a failure bit is set."""
     bits = np.asarray(bits, dtype=np.int64)
-    return np.where((bits & STATUS_FAILURES) != 0, -bits, bits)
+    failing = (bits & STATUS_FAILURES) != 0
+    if not failing.any():
+        return bits
+    return np.where(failing, -bits, bits)
 
 
 def check_tangent_kind(tangent: str) -> str:
@@ -217,12 +220,20 @@ def volumetric(strain: np.ndarray) -> np.ndarray:
 
 
 def check_arrays(
-    stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray, n_state: int
+    stress: np.ndarray, state: np.ndarray, dstrain: np.ndarray, n_state: int,
+    copy: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Validate shapes and return float64 2-D copies (inputs are never modified)."""
-    stress = np.array(stress, dtype=np.float64, ndmin=2)
-    dstrain = np.array(dstrain, dtype=np.float64, ndmin=2)
-    state = np.array(state, dtype=np.float64, ndmin=2)
+    """Validate shapes and return float64 2-D copies (inputs are never modified);
+    ``copy=False``: C-contiguous float64 views where the inputs are already, for a caller
+    that only reads them (the compiled kernels)."""
+    if copy:
+        stress = np.array(stress, dtype=np.float64, ndmin=2)
+        dstrain = np.array(dstrain, dtype=np.float64, ndmin=2)
+        state = np.array(state, dtype=np.float64, ndmin=2)
+    else:
+        stress = np.ascontiguousarray(np.atleast_2d(np.asarray(stress, dtype=np.float64)))
+        dstrain = np.ascontiguousarray(np.atleast_2d(np.asarray(dstrain, dtype=np.float64)))
+        state = np.ascontiguousarray(np.atleast_2d(np.asarray(state, dtype=np.float64)))
     ncomp = stress.shape[-1]
     n_normal(ncomp)
     if stress.ndim != 2 or dstrain.shape != stress.shape:

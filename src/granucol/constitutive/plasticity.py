@@ -191,7 +191,8 @@ class _Plastic(MaterialBase):
         kernel = kernel_module()
         if kernel is None:
             return self._update_numpy(stress, state, dstrain, tangent)
-        stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state)
+        # the kernels only read their inputs (they return new arrays): no copies
+        stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state, copy=False)
         s, st, d, status = self._kernel_update(kernel, stress, state, dstrain, tangent)
         return Update(s, st, d if tangent != "none" else None, signed_status(status))
 
