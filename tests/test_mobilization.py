@@ -247,4 +247,11 @@ def test_mobilize_commands_close_the_figures_they_wrote(cli, tmp_path):
                        "--vary", "wall.mu=0.3,0.4", "--out", str(tmp_path / "b"))
     assert code == 0, err
     assert list((tmp_path / "b").glob("*.png"))
+    from importlib import resources
+
+    data = resources.files("granucol") / "data" / "mobilization-synthetic.csv"
+    code, _, err = cli("mobilize", "fit", str(data), "--set", "loading.direction=up",
+                       "--out", str(tmp_path / "c"))
+    assert code == 0, err
+    assert (tmp_path / "c" / "mobilization_fit.png").exists()
     assert plt.get_fignums() == []

@@ -41,7 +41,8 @@ def test_band_layout_numbers_across_the_short_side(nr, nz):
     assert np.array_equal(np.sort(layout.perm), np.arange(layout.n))
 
 
-@pytest.mark.parametrize(("nr", "nz", "element"), [(20, 25, "q4"), (5, 40, "q8"), (30, 3, "q4")])
+@pytest.mark.parametrize(("nr", "nz", "element"),
+                         [(20, 25, "q4"), (5, 40, "q8"), (30, 3, "q4"), (40, 6, "q8")])
 def test_band_solve_matches_superlu_and_dense(nr, nz, element):
     asm = Assembler(structured_mesh(37.5, 100.0, nr, nz, element))
     A = _newton_like(asm)
@@ -103,3 +104,36 @@ def test_band_and_superlu_runs_reach_the_same_state():
     np.testing.assert_allclose(band.lam_n, slu.lam_n, atol=1e-8 * np.abs(slu.lam_n).max())
     top = results["superlu"].reactions["top"]
     assert results["band"].reactions["top"] == pytest.approx(top, rel=1e-9)
+
+
+def test_band_layout_is_used_for_an_equal_copied_pattern():
+    """The Newton step builds each matrix on copies of the pattern's arrays: still the
+    layout's pattern (the arrays compared, not their identity)."""
+    asm = Assembler(structured_mesh(37.5, 100.0, 12, 5))
+    layout = asm.band_layout()
+    A = _newton_like(asm)
+    copied = sp.csr_matrix((A.data.copy(), A.indices.copy(), A.indptr.copy()), shape=A.shape)
+    assert layout.matches(copied) and copied.indices is not layout.indices
+    b = np.arange(A.shape[0], dtype=float)
+    np.testing.assert_array_equal(linear.solve(copied, b, "band", band=layout),
+                                  linear.solve_band(layout, A, b))
+
+
+def test_band_sums_duplicate_entries_as_superlu_does():
+    A = sp.csr_matrix(([1.0, 2.0, 3.0, 4.0, 5.0], [0, 0, 1, 0, 2], [0, 2, 4, 5]), shape=(3, 3))
+    b = np.ones(3)
+    dense = np.linalg.solve(A.toarray(), b)  # toarray sums the duplicates
+    np.testing.assert_allclose(linear.solve(A, b, "band"), dense, rtol=1e-14)
+    np.testing.assert_allclose(linear.solve(A, b, "superlu"), dense, rtol=1e-14)
+
+
+def test_band_rejects_what_it_cannot_solve_and_hands_complex_to_superlu():
+    with pytest.raises(ValueError, match="square"):
+        linear.solve(sp.csr_matrix(np.ones((2, 3))), np.ones(2), "band")
+    with pytest.raises(ValueError, match="permutation"):
+        linear.band_layout(np.array([0, 1, 2]), np.array([0, 1]), [np.array([0, 0])])
+    assert linear.solve(sp.csr_matrix((0, 0)), np.zeros(0), "band").shape == (0,)
+    A = sp.csr_matrix(np.array([[2.0 + 1.0j, 1.0], [0.5, 3.0 - 2.0j]]))
+    b = np.array([1.0, 1.0j])
+    np.testing.assert_allclose(linear.solve(A, b, "band"), np.linalg.solve(A.toarray(), b),
+                               rtol=1e-13)

@@ -229,9 +229,11 @@ def _write_outputs(outputs: Outputs, c, results: dict, fem_result) -> None:
             "bottom_displacement_mm": curve["bottom_displacement"],
             "top_force_N": curve["top_force"], "bottom_force_N": curve["bottom_force"],
             "loading_force_N": curve["loading_force"]}))
-    for name, figure in figures.items():
-        outputs.write(name, lambda p, f=figure: save_figure(p, f))
-    _close(figures.values())
+    try:
+        for name, figure in figures.items():
+            outputs.write(name, lambda p, f=figure: save_figure(p, f))
+    finally:
+        _close(figures.values())
 
 
 def _close(figures) -> None:
@@ -340,9 +342,11 @@ def _finish_mobilize_study(c, method, grid, result, data, folder, as_json) -> No
                "executor_reason": getattr(result, "executor_reason", "")}
     write_netcdf(dataset_path, ds)
     studies.write_csv_table(csv_path, result, {"sigma_load_janssen": janssen_rows})
-    for name, figure in figures.items():
-        save_figure(folder / name, figure)
-    _close(figures.values())
+    try:
+        for name, figure in figures.items():
+            save_figure(folder / name, figure)
+    finally:
+        _close(figures.values())
 
     def render() -> None:
         con = console()
@@ -408,8 +412,10 @@ def mobilize_fit_command(
         figure = mplots.measurements_vs_length(data, fit, case_curve, fit_curve, lengths,
                                                support)
         outputs.write("mobilization_fit.json", lambda p: write_json(p, payload))
-        outputs.write("mobilization_fit.png", lambda p: save_figure(p, figure))
-        _close([figure])
+        try:
+            outputs.write("mobilization_fit.png", lambda p: save_figure(p, figure))
+        finally:
+            _close([figure])
 
     def render() -> None:
         con = console()

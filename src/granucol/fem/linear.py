@@ -31,7 +31,7 @@ BAND_MAX_BYTES = 256 * 2**20
 BAND_MAX_WORK = 8e8
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BandLayout:
     """A fixed CSR pattern in LAPACK's band storage: the dof order that narrows the band,
     the half bandwidths and, for every stored entry, its slot in that storage.
@@ -82,7 +82,12 @@ def band_layout(indptr: np.ndarray, indices: np.ndarray,
     n = indptr.size - 1
     rows = np.repeat(np.arange(n), np.diff(indptr))
     cols = np.asarray(indices, dtype=np.int64)
+    if cols.size and not (0 <= cols.min() and cols.max() < n):
+        raise ValueError(f"column indices outside 0..{n - 1}: not a square pattern")
     candidates = [np.arange(n), *(np.asarray(o, dtype=np.int64) for o in orders)]
+    for perm in candidates[1:]:
+        if not np.array_equal(np.sort(perm), np.arange(n)):
+            raise ValueError("each dof order must be a permutation of the dofs")
     if len(candidates) == 1:
         from scipy.sparse.csgraph import reverse_cuthill_mckee
 
@@ -116,7 +121,8 @@ def band_worthwhile(layout: BandLayout) -> bool:
 
 
 def solve_band(layout: BandLayout, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
-    """Solve A x = b by LAPACK's banded LU (``dgbsv``, partial pivoting) in ``layout``."""
+    """Solve A x = b by LAPACK's banded LU (``dgbsv``, partial pivoting) in ``layout``; A real,
+    with exactly the layout's pattern (:meth:`BandLayout.matches`: no duplicate entries)."""
     from scipy.linalg import lapack
 
     ab_t = np.zeros((layout.n, layout.ldab))
@@ -164,8 +170,15 @@ def solve(A: sp.spmatrix, b: np.ndarray, name: str = "superlu", symmetric: bool 
     """Solve A x = b with the named direct solver (already resolved); ``"band"`` in the
     layout ``band`` where A has its pattern, else in a layout made for A."""
     A = sp.csr_matrix(A)
-    if name == "band":
+    if A.shape[0] != A.shape[1]:
+        raise ValueError(f"A must be square, got {A.shape}")
+    real = np.isrealobj(A.data) and np.isrealobj(b)
+    if name == "band" and real:  # LAPACK's dgbsv is real: a complex system goes to SuperLU
+        if A.shape[0] == 0:
+            return np.zeros(0)
         if band is None or not band.matches(A):
+            A = A.copy()
+            A.sum_duplicates()  # the layout holds one slot per entry (SuperLU sums them)
             band = band_layout(A.indptr, A.indices)
         return solve_band(band, A, b)
     if name == "pardiso":

@@ -323,7 +323,7 @@ class System:
         """
         limit = opts.tangent_floor * self._d_el_norm
         compiled = assembly_kernel()
-        if compiled is not None and tangent.dtype == np.float64 and tangent.ndim == 3:
+        if compiled is not None and tangent.dtype == np.float64 and tangent.shape[1:] == (4, 4):
             weak = compiled.weak_points(tangent, limit)  # one pass, no temporaries
         else:
             weak = np.abs(tangent).reshape(tangent.shape[0], -1).max(axis=1) < limit
