@@ -61,11 +61,9 @@ class BandLayout:
         return 8 * self.ldab * self.n
 
     def matches(self, A: sp.csr_matrix) -> bool:
-        """Whether ``A`` has exactly this pattern (the same arrays, or equal ones)."""
+        """Whether ``A`` has exactly this pattern (equal index arrays)."""
         if A.shape != (self.n, self.n) or A.nnz != self.slots.size:
             return False
-        if A.indices is self.indices and A.indptr is self.indptr:
-            return True
         return bool(np.array_equal(A.indptr, self.indptr)
                     and np.array_equal(A.indices, self.indices))  # fmt: skip
 
@@ -110,10 +108,10 @@ def band_worthwhile(layout: BandLayout) -> bool:
     """Whether ``"auto"`` takes the band: it fits :data:`BAND_MAX_BYTES` and is narrow
     (kl <= sqrt(n)) or cheap (n kl (kl + ku) <= :data:`BAND_MAX_WORK`).
 
-    Measured against SuperLU (MMD(A^T + A)) on structured Q4/Q8 column meshes, one BLAS
-    thread: 0.13-0.77 of SuperLU's time where this holds (75 x 25: 3.8 ms against 9.0 ms,
-    50 x 350: 98 ms against 165 ms), 1.09-1.17 on the 100 x 100 and 150 x 150 squares,
-    where it does not (benchmarks/bench_fem.py, section 3).
+    Measured against SuperLU (MMD(A^T + A)) on Newton-like matrices of structured Q4
+    meshes, one BLAS thread (benchmarks/bench_fem.py, section 3b): 0.20-0.82 of SuperLU's
+    time where this holds (75 x 25: 3.6 ms against 8.1 ms, 50 x 350: 87 ms against 171 ms),
+    0.99-1.19 on the 100 x 100 and 150 x 150 squares, where it does not.
     """
     work = layout.n * layout.kl * (layout.kl + layout.ku)
     narrow = layout.kl <= math.sqrt(layout.n) or work <= BAND_MAX_WORK
@@ -169,7 +167,8 @@ def solve(A: sp.spmatrix, b: np.ndarray, name: str = "superlu", symmetric: bool 
           band: BandLayout | None = None) -> np.ndarray:
     """Solve A x = b with the named direct solver (already resolved); ``"band"`` in the
     layout ``band`` where A has its pattern, else in a layout made for A."""
-    A = sp.csr_matrix(A)
+    if not (sp.issparse(A) and A.format == "csr"):
+        A = sp.csr_matrix(A)
     if A.shape[0] != A.shape[1]:
         raise ValueError(f"A must be square, got {A.shape}")
     real = np.isrealobj(A.data) and np.isrealobj(b)

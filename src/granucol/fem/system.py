@@ -17,8 +17,7 @@ import numpy as np
 
 from granucol.constitutive.base import TangentKind, failed
 from granucol.fem import linear
-from granucol.fem.assembly import Assembler
-from granucol.fem.assembly import kernel as assembly_kernel
+from granucol.fem.assembly import Assembler, weak_points
 from granucol.fem.contact import ContactLaw, WallDofs, contact_law
 from granucol.fem.fingerprint import fingerprint_components, fingerprint_hash
 from granucol.fem.problem import Problem
@@ -321,12 +320,7 @@ class System:
         line search can only reject; 0.1 is too stiff (the first increment of
         the mobilization test fails), 1e-4 converges fastest.
         """
-        limit = opts.tangent_floor * self._d_el_norm
-        compiled = assembly_kernel()
-        if compiled is not None and tangent.dtype == np.float64 and tangent.shape[1:] == (4, 4):
-            weak = compiled.weak_points(tangent, limit)  # one pass, no temporaries
-        else:
-            weak = np.abs(tangent).reshape(tangent.shape[0], -1).max(axis=1) < limit
+        weak = weak_points(tangent, opts.tangent_floor * self._d_el_norm)
         if not np.any(weak):
             return tangent
         out = tangent.copy()
