@@ -114,3 +114,65 @@ def test_kernel_tangent_is_the_derivative_of_its_stress_on_fem_like_states(cap):
     assert same.mean() > 0.95 and np.mean(st1[same, 2] == REGIME_CAP) > 0.5
     err = np.abs(tangent - fd).max(axis=(1, 2))[same]
     assert np.all(err <= 1e-5 * cap.E)
+
+
+def test_kernel_cap_return_within_its_iteration_budget_only(cap):
+    """The kernel's first Halley steps run without the convergence test, but the budget
+    ``local_maxit`` still counts every residual evaluation and nothing is accepted
+    unchecked: with 1 or 2 evaluations no cap point from the stress-free origin converges
+    (each needs 3 or more), every one is reported failed and stays a cap point; with 5 or
+    more the stresses are those of the full budget (to the local tolerance)."""
+    rng = np.random.default_rng(5)
+    stress, state, de = fem_like_states(cap, rng, 4000)
+    origin = (state[:, 1] == 0.0) & (np.abs(de).max(axis=1) > 1e-4)
+    stress, state, de = stress[origin], state[origin], de[origin]
+    full = update(cap, "numba", stress, state, de)
+    assert np.all(full.state[:, 2] == REGIME_CAP) and not failed(full.status).any()
+    limited = from_case(load_case("alumina-pmma"), "cap")
+    for maxit in (1, 2):
+        limited.local_maxit = maxit
+        up = update(limited, "numba", stress, state, de)
+        assert np.all(failed(up.status)) and np.all(up.state[:, 2] == REGIME_CAP)
+    converged = []
+    for maxit in (3, 4, 5, 8):
+        limited.local_maxit = maxit
+        up = update(limited, "numba", stress, state, de)
+        ok = ~failed(up.status)
+        converged.append(ok.mean())
+        scale = np.abs(full.stress).max(axis=1, keepdims=True)
+        assert np.all(np.abs(up.stress - full.stress)[ok] <= 1e-12 * scale[ok])
+    assert converged[-2] == converged[-1] == 1.0 and converged[0] < 1.0
+
+
+def test_kernel_local_residual_derivatives_are_those_of_its_value(cap):
+    """The scaled cap residual's slope and curvature, on which the local solve takes its
+    Halley steps, against central differences of its value and of its slope along dX,
+    between the start dX = 0 and the root (past it the residual soon leaves its valid range)."""
+    from granucol.constitutive import _kernel_cap as kc
+
+    p = cap.cap
+    dL = 1.0 / (1.0 + p.R * p.alpha)
+    checked = 0
+    for X_n, xi_tr, t_tr in ((0.0, 0.05, 0.01), (0.02, 0.06, 0.004), (0.01, 0.012, 0.02),
+                             (0.02, 0.03, 0.05)):  # fmt: skip
+        L_n = p.L(X_n)
+        e_n = np.exp(-p.D * X_n / 3.0)
+
+        def value(dX, b0=xi_tr - L_n, c0=X_n - L_n, e_n=e_n, t_tr=t_tr):
+            em1 = np.expm1(-p.D * dX / 3.0)
+            return kc._scaled_residual(dX, em1, b0, c0, t_tr, e_n, cap.K, cap.G, p.R, p.W,
+                                       p.D, dL)  # fmt: skip
+
+        ret = kc._cap_return(xi_tr, t_tr, X_n, cap.K, cap.G, p.alpha, p.k, p.R, p.W, p.D, 60,
+                             True)  # fmt: skip
+        root = ret[7] - X_n
+        assert ret[8] and root > 0 and abs(value(root)[0]) <= 1e-12 * (xi_tr + t_tr)
+        for dX in np.linspace(0.0, 1.0, 6) * root:
+            f, df, d2f, ok = value(dX)[:4]
+            assert ok
+            h = 1e-5 * root
+            up, down = value(dX + h), value(dX - h)
+            assert abs((up[0] - down[0]) / (2 * h) - df) <= 1e-7 * abs(df)
+            assert abs((up[1] - down[1]) / (2 * h) - d2f) <= 1e-5 * abs(d2f)
+            checked += 1
+    assert checked == 24

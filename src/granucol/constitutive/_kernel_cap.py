@@ -4,12 +4,12 @@ Each function is the one-point transcription of the numpy function named in its 
 (:mod:`.returns`, :mod:`.cap_integration`), with the same formulas in the same order, except
 where said (round-off differences). The one algorithmic difference is the cap return's local
 Newton (:func:`_cap_return`): it iterates on a rescaled residual with the same root
-(:func:`_scaled_residual`), in 5.2 residual evaluations on average against the reference's
-6.8 on the cap points of the FE mobilization run, and takes the Jacobian from its last
-evaluation; its converged advance agrees with the reference to the common tolerance. The
-routing decisions (which return a point gets) are in :func:`_cap_point`, the prediction
-operator in :func:`_prediction`; the predictor, tangent assembly and cone return come from
-:mod:`._kernel_dp`. Loaded through :mod:`._cap_kernel`.
+(:func:`_scaled_residual`) by Halley's method, in 3.9 residual evaluations on average
+against the reference's 6.8 on the cap points of the FE mobilization run, and takes the
+Jacobian from its last evaluation; its converged advance agrees with the reference to the
+common tolerance. The routing decisions (which return a point gets) are in
+:func:`_cap_point`, the prediction operator in :func:`_prediction`; the predictor, tangent
+assembly and cone return come from :mod:`._kernel_dp`. Loaded through :mod:`._cap_kernel`.
 """
 
 from __future__ import annotations
@@ -133,8 +133,8 @@ def _cap_jacobian(dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
 @_jit_fused
 def _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
     """The residual ``r`` of :func:`_cap_residual` divided by ``q = rho / d``:
-    ``(r / q, its derivative, valid, 1 / q, (1/q)', dkappa, kappa', d, den3)``. Not in the
-    reference; the same root.
+    ``(r / q, its first and second derivatives, valid, 1 / q, (1/q)', dkappa, kappa', d,
+    den3)``. Not in the reference; the same root.
 
     ``r / q = d - a / q`` with ``a = c0 + (1 - dL) dX`` and ``q = sqrt(1 + R^2 (t/d)^2)``:
     ``d`` is close to linear in dX (slope ``-(dL + 3K kappa')``) and ``a / q`` varies slowly,
@@ -152,13 +152,21 @@ def _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
     dd = -3.0 * K * kp - dL
     den3 = 3.0 * d + G * R2 * dkappa
     if not den3 > 0.0:
-        return -math.inf, 0.0, False, 1.0, 0.0, dkappa, kp, d, den3
+        return -math.inf, 0.0, 0.0, False, 1.0, 0.0, dkappa, kp, d, den3
     c2 = 9.0 * R2 * t_tr * t_tr
     inv_s = 1.0 / math.sqrt(den3 * den3 + c2)
     iq = den3 * inv_s
-    diq = (3.0 * dd + G * R2 * kp) * c2 * inv_s * inv_s * inv_s
+    dden3 = 3.0 * dd + G * R2 * kp
+    c2_s3 = c2 * inv_s * inv_s * inv_s
+    diq = dden3 * c2_s3
     a = c0 + (1.0 - dL) * dX
-    return d - a * iq, dd - (1.0 - dL) * iq - a * diq, True, iq, diq, dkappa, kp, d, den3
+    # second derivatives: kappa'' = -D/3 kappa', d'' = -3K kappa''
+    kpp = -D / 3.0 * kp
+    d2d = -3.0 * K * kpp
+    d2iq = c2_s3 * (3.0 * d2d + G * R2 * kpp - 3.0 * den3 * dden3 * dden3 * inv_s * inv_s)
+    d2f = d2d - 2.0 * (1.0 - dL) * diq - a * d2iq
+    return (d - a * iq, dd - (1.0 - dL) * iq - a * diq, d2f, True, iq, diq, dkappa, kp, d,
+            den3)  # fmt: skip
 
 
 @_jit_fused
@@ -192,15 +200,38 @@ def _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3, K,
 
 
 @_jit_fused
+def _halley_step(dX, em1, lo, hi, f, df, d2f, ok, D):
+    """One safeguarded Halley step of the local solve from ``dX``: ``(dX, em1, lo, hi)``.
+
+    The bracket ``[lo, hi]`` takes ``dX`` on the side its residual says (an invalid point,
+    ``not ok``, is past the root); a step that leaves it, or is not a number (an invalid
+    point, a vanishing denominator), bisects instead. Selects, not branches: the first
+    steps run unchecked (:func:`_cap_return`).
+    """
+    lo = dX if (ok and f > 0) else lo
+    hi = dX if ((not ok) or f < 0) else hi
+    new = dX - 2.0 * f * df / (2.0 * df * df - f * d2f)
+    new = new if (new > lo and new < hi) else 0.5 * (lo + hi)
+    return new, _expm1_step(em1, -D * (new - dX) / 3.0, -D * new / 3.0), lo, hi
+
+
+@_jit_fused
 def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     """:func:`.returns.cap_return` (its local Newton :func:`.returns.cap_solve`) for one
     point: ``(xi, t, ratio, a00, a01, a10, a11, X, converged)``.
 
     The reference's bracket, safeguard and convergence test (on its residual ``r``, here
-    ``q`` times the scaled one, with ``d > 0``), Newton steps on the scaled residual of
-    :func:`_scaled_residual`: 4-5 evaluations on the mobilization run's cap points where the
-    reference takes 5-11 (its mean 6.8, this one's 5.2); the converged dX agrees to the
+    ``q`` times the scaled one, with ``d > 0``), Halley steps on the scaled residual of
+    :func:`_scaled_residual` (cubic convergence; its curvature costs no square root or
+    division): 3.9 evaluations on average on the mobilization run's cap points, where Newton
+    on the same residual takes 4.8 and the reference 6.8. The converged dX agrees to the
     tolerance (~1e-14 of the trial stress). The Jacobian comes from the last evaluation.
+
+    The first two steps are taken without the convergence test (at most ``maxit - 1``):
+    from dX = 0 a return needs three or more, and a loop without a data-dependent exit lets
+    the processor overlap the chain of square roots and divisions with the next point's
+    (205 ns against 145 ns per cap point). A point already converged then takes a step at
+    round-off.
     """
     dL = 1.0 / (1.0 + R * alpha)
     L_n = _L(X_n, alpha, k, R)
@@ -213,24 +244,20 @@ def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     tol, stol = NEWTON_TOL * scale, STAGNATION_TOL * scale
     e_n = np.exp(-D * X_n / 3.0) if X_n != 0.0 else 1.0
     em1 = 0.0
-    for _ in range(maxit):
-        f, df, ok, iq, diq, dkappa, kp, d, den3 = _scaled_residual(dX, em1, b0, c0, t_tr, e_n,
-                                                                   K, G, R, W, D, dL)  # fmt: skip
+    unchecked = min(2, max(maxit - 1, 0))
+    for _ in range(unchecked):
+        v = _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
+        dX, em1, lo, hi = _halley_step(dX, em1, lo, hi, v[0], v[1], v[2], v[3], D)
+    for _ in range(maxit - unchecked):
+        f, df, d2f, ok, iq, diq, dkappa, kp, d, den3 = _scaled_residual(
+            dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
         # |r| = |f| / iq <= tol, or the bracket collapsed to round-off with a small residual
         collapsed = (hi - lo) <= 8.0 * EPS * _nanmax(abs(dX), 1e-300)
         if ok and d > 0.0 and (abs(f) <= tol * iq or (collapsed and abs(f) <= stol * iq)):
             j = _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3,
                                K, G, R, dL, want_tangent)  # fmt: skip
             return j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], True
-        if ok and f > 0:
-            lo = dX
-        if (not ok) or f < 0:
-            hi = dX
-        new = dX - f / df if (ok and df != 0) else math.nan
-        if not (new > lo) or not (new < hi):  # also NaN
-            new = 0.5 * (lo + hi)
-        em1 = _expm1_step(em1, -D * (new - dX) / 3.0, -D * new / 3.0)
-        dX = new
+        dX, em1, lo, hi = _halley_step(dX, em1, lo, hi, f, df, d2f, ok, D)
     j = _cap_jacobian(dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D)
     return j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], False
 
