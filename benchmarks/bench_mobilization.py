@@ -5,8 +5,9 @@ iterations per increment, material updates, line-search trials, and the Newton l
         [--repeat 1] [--log]
 
 ``--log`` prints every increment tried with its relative residuals (free residual norm over
-the force scale of the stopping test) and the convergence exponents of its last iterates,
-log(r_k+1) / log(r_k) (2 for quadratic convergence). Measures; asserts nothing.
+the force scale of the stopping test), the convergence exponents of its last iterates,
+log(r_k+1) / log(r_k) (2 in the limit of quadratic convergence), and the ratios
+r_k+1 / r_k^2 (bounded for quadratic convergence). Measures; asserts nothing.
 """
 
 from __future__ import annotations
@@ -20,12 +21,23 @@ from granucol.cases import load_case
 from granucol.mobilization import fem_mobilization, janssen_mobilization
 
 
+def _small(rel: list[float]) -> list[float]:
+    """The relative residuals after the first Newton step below 1e-2 and above round-off."""
+    return [r for r in rel[1:] if 1e-12 < r < 1e-2]
+
+
 def _exponents(rel: list[float]) -> list[float]:
-    """log r_k+1 / log r_k over the iterates after the first Newton step that lie below
-    1e-2 and above round-off (2: quadratic)."""
-    small = [r for r in rel[1:] if 1e-12 < r < 1e-2]
+    """log r_k+1 / log r_k over :func:`_small` (2 in the limit of quadratic convergence)."""
+    small = _small(rel)
     return [math.log(b) / math.log(a) for a, b in zip(small, small[1:], strict=False)
             if a < 1 and b > 0]
+
+
+def _constants(rel: list[float]) -> list[float]:
+    """r_k+1 / r_k^2 over :func:`_small`: bounded where the convergence is quadratic (the
+    exponents reach 2 only as r_k -> 0), growing where it is slower."""
+    small = _small(rel)
+    return [b / a**2 for a, b in zip(small, small[1:], strict=False)]
 
 
 def _logged_run(case, control: str):
@@ -82,9 +94,11 @@ def main() -> None:
         for k, log in enumerate(logs):
             rel = [r / log.force_scale for r in log.residuals] if log.force_scale else []
             ex = ", ".join(f"{e:.1f}" for e in _exponents(rel))
+            cs = ", ".join(f"{c:.0e}" for c in _constants(rel))
             print(f"  {k + 1:3d} t {log.t_start:.5g} -> {log.t:.5g} "
                   f"{'ok  ' if log.converged else 'FAIL'} {log.iterations:2d} it: "
-                  + " ".join(f"{r:.0e}" for r in rel) + (f"   [exponents {ex}]" if ex else ""))
+                  + " ".join(f"{r:.0e}" for r in rel)
+                  + (f"   [exponents {ex}; r_k+1 / r_k^2 {cs}]" if ex else ""))
 
 
 if __name__ == "__main__":
