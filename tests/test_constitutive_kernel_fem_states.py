@@ -116,32 +116,74 @@ def test_kernel_tangent_is_the_derivative_of_its_stress_on_fem_like_states(cap):
     assert np.all(err <= 1e-5 * cap.E)
 
 
-def test_kernel_cap_return_within_its_iteration_budget_only(cap):
-    """The kernel's first Halley steps run without the convergence test, but the budget
-    ``local_maxit`` still counts every residual evaluation and nothing is accepted
-    unchecked: with 1 or 2 evaluations no cap point from the stress-free origin converges
-    (each needs 3 or more), every one is reported failed and stays a cap point; with 5 or
-    more the stresses are those of the full budget (to the local tolerance)."""
-    rng = np.random.default_rng(5)
-    stress, state, de = fem_like_states(cap, rng, 4000)
-    origin = (state[:, 1] == 0.0) & (np.abs(de).max(axis=1) > 1e-4)
-    stress, state, de = stress[origin], state[origin], de[origin]
+def _cap_returns_only(cap, stress, state, de):
+    """The points the full-budget kernel returns to the cap (converged)."""
     full = update(cap, "numba", stress, state, de)
-    assert np.all(full.state[:, 2] == REGIME_CAP) and not failed(full.status).any()
+    keep = (full.state[:, 2] == REGIME_CAP) & ~failed(full.status)
+    return stress[keep], state[keep], de[keep]
+
+
+def _converged_by_budget(cap, stress, state, de, budgets):
+    """Which points converge with each ``local_maxit`` (kernel), and the full-budget update."""
+    full = update(cap, "numba", stress, state, de)
     limited = from_case(load_case("alumina-pmma"), "cap")
-    for maxit in (1, 2):
-        limited.local_maxit = maxit
-        up = update(limited, "numba", stress, state, de)
-        assert np.all(failed(up.status)) and np.all(up.state[:, 2] == REGIME_CAP)
-    converged = []
-    for maxit in (3, 4, 5, 8):
+    out = {}
+    for maxit in budgets:
         limited.local_maxit = maxit
         up = update(limited, "numba", stress, state, de)
         ok = ~failed(up.status)
-        converged.append(ok.mean())
+        assert np.all(up.state[:, 2] == REGIME_CAP)  # a failed return is not re-routed
         scale = np.abs(full.stress).max(axis=1, keepdims=True)
         assert np.all(np.abs(up.stress - full.stress)[ok] <= 1e-12 * scale[ok])
-    assert converged[-2] == converged[-1] == 1.0 and converged[0] < 1.0
+        out[maxit] = ok
+    return full, out
+
+
+def test_kernel_cap_return_within_its_iteration_budget_only(cap):
+    """The kernel's first evaluations are not followed by the convergence test, but the
+    budget ``local_maxit`` still counts every evaluation and nothing is accepted unchecked:
+    a larger budget never loses a point a smaller one converged (a point converged during
+    the unchecked steps keeps its dX), and a converged point's stress is that of the full
+    budget. From the stress-free origin no return converges with 1 or 2 evaluations;
+    Halley's cubic rate converges most FE-like cap points within 4 (Newton: about a third)."""
+    rng = np.random.default_rng(5)
+    stress, state, de = fem_like_states(cap, rng, 6000)
+    budgets = (1, 2, 3, 4, 5, 8)
+    stress, state, de = _cap_returns_only(cap, stress, state, de)
+    _, ok = _converged_by_budget(cap, stress, state, de, budgets)
+    for a, b in zip(budgets, budgets[1:], strict=False):
+        assert np.all(ok[b] | ~ok[a]), f"budget {b} lost points that {a} converged"
+    origin = (state[:, 1] == 0.0) & (np.abs(de).max(axis=1) > 1e-4)
+    assert origin.sum() > 500 and not ok[2][origin].any()
+    assert ok[4].mean() > 0.85 and ok[8].all()
+
+
+def test_kernel_cap_return_beside_the_cap_converges_with_two_evaluations(cap):
+    """Trials just outside the cap (a point on it, a strain increment of 1e-9) and tiny
+    hydrostatic compressions (from the cap's hydrostatic point or the stress-free origin,
+    where a Halley step lands on the root to round-off): most returns converge at their
+    second evaluation, within a budget of 2 (one step unchecked, the test after the second),
+    and keep converging with any larger budget (a step at round-off in the unchecked ones
+    must not bisect away from the root)."""
+    rng = np.random.default_rng(6)
+    stress, state, de = fem_like_states(cap, rng, 6000)
+    loaded = state[:, 2] == REGIME_CAP
+    stress, state = stress[loaded], state[loaded]
+    de = -1e-9 * np.abs(rng.normal(size=(stress.shape[0], 4)))
+    X = np.concatenate([np.zeros(200), rng.uniform(0.005, 0.03, 200)])
+    hydro = np.zeros((X.size, 4))
+    hydro[:, :3] = -X[:, None] / 3.0
+    size = 10.0 ** rng.uniform(-11.0, -7.0, X.size)
+    hydro_de = np.zeros((X.size, 4))
+    hydro_de[:, :3] = -size[:, None]
+    hydro_state = np.column_stack([-cap.cap.kappa(X), X, np.where(X > 0, REGIME_CAP, 0)])
+    stress = np.concatenate([stress, hydro])
+    state = np.concatenate([state, hydro_state])
+    de = np.concatenate([de, hydro_de])
+    stress, state, de = _cap_returns_only(cap, stress, state, de)
+    assert stress.shape[0] > 1000
+    _, ok = _converged_by_budget(cap, stress, state, de, (2, 3, 4))
+    assert ok[2].mean() > 0.7 and np.all(ok[3] | ~ok[2]) and ok[4].all()
 
 
 def test_kernel_local_residual_derivatives_are_those_of_its_value(cap):

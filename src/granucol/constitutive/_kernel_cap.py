@@ -4,7 +4,7 @@ Each function is the one-point transcription of the numpy function named in its 
 (:mod:`.returns`, :mod:`.cap_integration`), with the same formulas in the same order, except
 where said (round-off differences). The one algorithmic difference is the cap return's local
 Newton (:func:`_cap_return`): it iterates on a rescaled residual with the same root
-(:func:`_scaled_residual`) by Halley's method, in 3.9 residual evaluations on average
+(:func:`_scaled_residual`) by Halley's method, in 4.0 residual evaluations on average
 against the reference's 6.8 on the cap points of the FE mobilization run, and takes the
 Jacobian from its last evaluation; its converged advance agrees with the reference to the
 common tolerance. The routing decisions (which return a point gets) are in
@@ -223,15 +223,19 @@ def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     The reference's bracket, safeguard and convergence test (on its residual ``r``, here
     ``q`` times the scaled one, with ``d > 0``), Halley steps on the scaled residual of
     :func:`_scaled_residual` (cubic convergence; its curvature costs no square root or
-    division): 3.9 evaluations on average on the mobilization run's cap points, where Newton
-    on the same residual takes 4.8 and the reference 6.8. The converged dX agrees to the
+    division): 4.0 evaluations on average on the mobilization run's cap points (20,000 of
+    every eighth update), where Newton on the same residual takes 5.4 and the reference 6.8
+    (3.9 and 4.7 on the FE-like states of benchmarks/bench_constitutive.py). The converged
+    dX agrees to the
     tolerance (~1e-14 of the trial stress). The Jacobian comes from the last evaluation.
 
-    The first two steps are taken without the convergence test (at most ``maxit - 1``):
-    from dX = 0 a return needs three or more, and a loop without a data-dependent exit lets
-    the processor overlap the chain of square roots and divisions with the next point's
-    (205 ns against 145 ns per cap point). A point already converged then takes a step at
-    round-off.
+    The first two evaluations (at most ``maxit - 1``) are not followed by the convergence
+    test and its exit: no routed point converges at the first (its yield function exceeds
+    the tolerance), few at the second (4 % of the run's cap points), and a loop without a
+    data-dependent exit lets the processor overlap the chain of square roots and divisions
+    with the next point's (205 ns against 147 ns per cap point). A point that is converged
+    at such an evaluation keeps its dX and is accepted at the next one; ``maxit`` counts
+    every evaluation, and nothing is accepted unchecked.
     """
     dL = 1.0 / (1.0 + R * alpha)
     L_n = _L(X_n, alpha, k, R)
@@ -247,7 +251,10 @@ def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     unchecked = min(2, max(maxit - 1, 0))
     for _ in range(unchecked):
         v = _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
-        dX, em1, lo, hi = _halley_step(dX, em1, lo, hi, v[0], v[1], v[2], v[3], D)
+        # a point converged already stays where it is (a step at round-off would land on
+        # the bracket's end and bisect away from the root)
+        if not (v[3] and v[8] > 0.0 and abs(v[0]) <= tol * v[4]):
+            dX, em1, lo, hi = _halley_step(dX, em1, lo, hi, v[0], v[1], v[2], v[3], D)
     for _ in range(maxit - unchecked):
         f, df, d2f, ok, iq, diq, dkappa, kp, d, den3 = _scaled_residual(
             dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
