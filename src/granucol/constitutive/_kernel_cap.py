@@ -4,12 +4,11 @@ Each function is the one-point transcription of the numpy function named in its 
 (:mod:`.returns`, :mod:`.cap_integration`), with the same formulas in the same order, except
 where said (round-off differences). The one algorithmic difference is the cap return's local
 Newton (:func:`_cap_return`): it iterates on a rescaled residual with the same root
-(:func:`_scaled_residual`) by Halley's method, in 4.0 residual evaluations on average
-against the reference's 6.8 on the cap points of the FE mobilization run, and takes the
-Jacobian from its last evaluation; its converged advance agrees with the reference to the
-common tolerance. The routing decisions (which return a point gets) are in
-:func:`_cap_point`, the prediction operator in :func:`_prediction`; the predictor, tangent
-assembly and cone return come from :mod:`._kernel_dp`. Loaded through :mod:`._cap_kernel`.
+(:func:`_scaled_residual`) by Halley's method (4.0 evaluations per cap point of the FE
+mobilization run against the reference's 6.8), to the common tolerance. The routing
+decisions (which return a point gets) are in :func:`_cap_point`, the prediction operator in
+:func:`_prediction`; the predictor, tangent assembly and cone return come from
+:mod:`._kernel_dp`. Loaded through :mod:`._cap_kernel`.
 """
 
 from __future__ import annotations
@@ -141,9 +140,9 @@ def _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
     so that Newton from dX = 0 converges in about 4 steps where on ``r`` (whose slope grows
     2-3x towards the root, and whose first step overshoots to ``d < 0``, then bisected) it
     takes 7-11. ``t / d = 3 t_tr / den3``, ``den3 = 3 d + G R^2 dkappa``, keeps it smooth
-    through ``d = 0`` (valid while ``den3 > 0``): an overshoot is a Newton point, not a
-    bisection. ``1 / q = den3 / S``, ``S = sqrt(den3^2 + 9 R^2 t_tr^2)``: one square root and
-    one division. ``em1 = expm1(-D dX / 3)`` (see :func:`_expm1_step`).
+    through ``d = 0`` (valid while ``den3 > 0``: an overshoot is a Newton point, not a
+    bisection). ``1 / q = den3 / S``, ``S = sqrt(den3^2 + 9 R^2 t_tr^2)``: one square root,
+    one division. ``em1 = expm1(-D dX / 3)`` (:func:`_expm1_step`).
     """
     R2 = R * R
     dkappa = -W * e_n * em1
@@ -200,13 +199,18 @@ def _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3, K,
 
 
 @_jit_fused
+def _cap_done(f, ok, d, iq, tol, stol, collapsed):
+    """``|r| = |f| / iq <= tol`` at a valid point, or a collapsed bracket and a small |r|."""
+    return ok and d > 0.0 and (abs(f) <= tol * iq or (collapsed and abs(f) <= stol * iq))
+
+
+@_jit_fused
 def _halley_step(dX, em1, lo, hi, f, df, d2f, ok, D):
     """One safeguarded Halley step of the local solve from ``dX``: ``(dX, em1, lo, hi)``.
 
     The bracket ``[lo, hi]`` takes ``dX`` on the side its residual says (an invalid point,
-    ``not ok``, is past the root); a step that leaves it, or is not a number (an invalid
-    point, a vanishing denominator), bisects instead. Selects, not branches: the first
-    steps run unchecked (:func:`_cap_return`).
+    ``not ok``, is past the root); a step that leaves it or is not a number (an invalid
+    point, a vanishing denominator) bisects instead. Selects, not branches.
     """
     lo = dX if (ok and f > 0) else lo
     hi = dX if ((not ok) or f < 0) else hi
@@ -226,8 +230,8 @@ def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     division): 4.0 evaluations on average on the mobilization run's cap points (20,000 of
     every eighth update), where Newton on the same residual takes 5.4 and the reference 6.8
     (3.9 and 4.7 on the FE-like states of benchmarks/bench_constitutive.py). The converged
-    dX agrees to the
-    tolerance (~1e-14 of the trial stress). The Jacobian comes from the last evaluation.
+    dX agrees to the tolerance (~1e-14 of the trial stress); the Jacobian is the last
+    evaluation's.
 
     The first two evaluations (at most ``maxit - 1``) are not followed by the convergence
     test and its exit: no routed point converges at the first (its yield function exceeds
@@ -250,17 +254,16 @@ def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     em1 = 0.0
     unchecked = min(2, max(maxit - 1, 0))
     for _ in range(unchecked):
-        v = _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
-        # a point converged already stays where it is (a step at round-off would land on
-        # the bracket's end and bisect away from the root)
-        if not (v[3] and v[8] > 0.0 and abs(v[0]) <= tol * v[4]):
-            dX, em1, lo, hi = _halley_step(dX, em1, lo, hi, v[0], v[1], v[2], v[3], D)
+        f, df, d2f, ok, iq, _, _, _, d, _ = _scaled_residual(dX, em1, b0, c0, t_tr, e_n,
+                                                             K, G, R, W, D, dL)  # fmt: skip
+        # converged already: stay (a step at round-off would bisect away from the root)
+        if not _cap_done(f, ok, d, iq, tol, stol, False):
+            dX, em1, lo, hi = _halley_step(dX, em1, lo, hi, f, df, d2f, ok, D)
     for _ in range(maxit - unchecked):
         f, df, d2f, ok, iq, diq, dkappa, kp, d, den3 = _scaled_residual(
             dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL)
-        # |r| = |f| / iq <= tol, or the bracket collapsed to round-off with a small residual
         collapsed = (hi - lo) <= 8.0 * EPS * _nanmax(abs(dX), 1e-300)
-        if ok and d > 0.0 and (abs(f) <= tol * iq or (collapsed and abs(f) <= stol * iq)):
+        if _cap_done(f, ok, d, iq, tol, stol, collapsed):
             j = _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3,
                                K, G, R, dL, want_tangent)  # fmt: skip
             return j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], True

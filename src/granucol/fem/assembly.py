@@ -40,9 +40,9 @@ def kernel() -> ModuleType | None:
 def weak_points(tangent: np.ndarray, limit: float) -> np.ndarray:
     """Points whose tangent (npts, 4, 4) has every |entry| below ``limit``: by the compiled
     pass where there is one, else in numpy (``max |D_ij| < limit``; a nan is never weak)."""
-    compiled = kernel()
-    if compiled is not None and tangent.dtype == np.float64 and tangent.shape[1:] == (4, 4):
-        return compiled.weak_points(tangent, limit)  # one pass, no temporaries
+    loops = kernel()
+    if loops is not None and tangent.dtype == np.float64 and tangent.shape[1:] == (4, 4):
+        return loops.weak_points(tangent, limit)  # one pass, no temporaries
     return np.abs(tangent).reshape(tangent.shape[0], -1).max(axis=1) < limit
 
 
