@@ -318,6 +318,19 @@ def _linear_in_support() -> None:
             assert abs(run_at(support)["sigma_load"] / base - ratio) < 1e-3 * ratio
 
 
+def cap_force_controlled() -> dict[str, Any]:
+    return fem_mobilize("--control", "force")
+
+
+def _force_controlled_bracket() -> None:
+    """The force-controlled onset is the last converged loaded-end stress of a bisection
+    whose bracket closed to the tolerance (1e-4), above the support stress, in equilibrium."""
+    r = cap_force_controlled()
+    a, b = r["onset_bracket"]
+    assert a <= r["onset"] < b and (b - a) <= 1e-4 * b
+    assert r["sigma_load"] > r["support"] and r["force_balance_error"] < 1e-10
+
+
 def _cov_is_std_over_mean() -> None:
     force = study("montecarlo", "--case", "alumina-pmma-scatter")["summary"]["force"]
     assert math.isclose(force["cov"], force["std"] / force["mean"], rel_tol=1e-9)
@@ -612,9 +625,9 @@ ROWS: tuple[Row, ...] = (
         V("3.76", lambda: _us_penalty()["elastic"]["ratio_to_measured"]),
     ), slow=True),
     Row("fem-newton-uniaxial", "fem", "Newton, cap step (not in the thesis)", (
-        V("71", lambda: sum(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"])),
+        V("74", lambda: sum(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"])),
         V("20", lambda: len(cli("fem", "uniaxial-strain")["newton"])),
-        V("14", lambda: cli("fem", "uniaxial-strain")["newton"][0]["iterations"]),
+        V("17", lambda: cli("fem", "uniaxial-strain")["newton"][0]["iterations"]),
         V("3", lambda: max(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"][1:])),
         V("3", lambda: min(s["iterations"] for s in cli("fem", "uniaxial-strain")["newton"][1:])),
     )),
@@ -646,6 +659,11 @@ ROWS: tuple[Row, ...] = (
         V("0.2002", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True),
+    Row("mobilization-fem-force-control-cap", "fem-mobilization", "force-controlled variant", (
+        V("0.027150", lambda: cap_force_controlled()["sigma_load"]),
+        V("0.19", lambda: 100 * (cap_force_controlled()["sigma_load"]
+                                 / cap_fem_mobilize()["sigma_load"] - 1)),
+    ), slow=True, physics=_force_controlled_bracket),
     Row("mobilization-fem-force-balance", "fem-mobilization", "force balance at the mobilization", (
         V("1e-14", lambda: cap_fem_mobilize()["force_balance_error"], "bound"),
         V("2e-16", lambda: elastic_fem_mobilize()["force_balance_error"], "bound"),

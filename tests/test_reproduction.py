@@ -18,10 +18,11 @@ Rows whose computation takes more than ~5 s on the 2-core development machine ar
 mobilization, studies). Numbers the code no longer reproduces are strict ``xfail`` with the
 measured value in the reason (the doc or the code must be fixed, then the xfail removed).
 
-Table lines covered per section (55 lines, 193 printed numbers): Janssen 5, Fourier-Bessel 10,
-constitutive 9, identification 14, FEM 8, FEM mobilization 5 (with the Fourier-Bessel K(z)
-mobilization line), studies 4. Measured on the 2-core development machine: the default part
-about 15 s, the slow part about 85 s.
+Table lines covered per section (56 lines, 195 printed numbers): Janssen 5, Fourier-Bessel 10,
+constitutive 9, identification 14, FEM 8, FEM mobilization 6 (with the Fourier-Bessel K(z)
+mobilization line and the force-controlled cap), studies 4. Measured on the 2-core development
+machine: the default part about 15 s, the slow part about 85 s (before the force-controlled
+row, about 30 s more).
 
 Excluded rows, and why:
 
@@ -37,9 +38,10 @@ Excluded rows, and why:
   (tests/fem/test_fem_newton.py; the iteration counts of the same row are covered), the sliding
   block (tests/fem/test_fem_friction.py), Fig 6.21 exponential in L
   (tests/test_mobilization_fem.py);
-- too expensive: the force-controlled mobilization row (6.3.1: elastic 0.040549 MPa, +0.33 %;
-  cap 0.027150 MPa, +0.19 %), 110 s and 98 s on the development machine, more than the slow
-  budget allows beside the other FEM rows;
+- too expensive: the elastic half of the force-controlled mobilization row (6.3.1: 0.040549
+  MPa, +0.33 %, 1,264 Newton iterations, minutes; its cap half, 0.027150 MPa, +0.19 %, about
+  30 s, is a slow row since the third stop of issue 16, after a change had moved it to 0.010969
+  unseen);
 - thesis values the doc marks as not reproduced (errata: FEM cap 0.0380 / 0.0234 / 0.0087,
   "40 times", p_axial ~ 0.07, void ratio 1.56 ...) are not ours to recompute.
 """

@@ -171,19 +171,3 @@ def test_cap_mobilization_steps_converge_in_few_iterations(X0, cohesion):
         ref = max(abs(step.reactions["top"]), 1e-300)
         r = np.array(step.residuals) / ref
         assert r[-1] <= max(r[-2] ** 1.5, 1e-12), step.residuals  # superlinear at the end
-
-
-def test_tangent_floor_stiffens_after_a_crawling_line_search_and_comes_back():
-    """A step cut below 1 % makes the next Newton matrix's floor 100 times stiffer (up to
-    1e-2 of the elastic tangent); a full step restores the option's floor; a user's
-    stiffer floor is never lowered."""
-    from granucol.fem.newton import _stiffer_floor
-
-    opts = SolverOptions()
-    m = _stiffer_floor(opts, opts, 1e-3)
-    assert m.tangent_floor == pytest.approx(100 * opts.tangent_floor)
-    assert _stiffer_floor(opts, m, 1e-4).tangent_floor == pytest.approx(1e-2)  # the cap
-    assert _stiffer_floor(opts, m, 0.5) is m  # a moderate cut keeps what it has
-    assert _stiffer_floor(opts, m, 1.0) is opts or _stiffer_floor(opts, m, 1.0) == opts
-    stiff = SolverOptions(tangent_floor=0.1)
-    assert _stiffer_floor(stiff, stiff, 1e-3).tangent_floor == 0.1

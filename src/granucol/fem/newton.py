@@ -12,7 +12,6 @@ exhausted iteration budget, non-finite values, a singular matrix) raises
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -176,7 +175,6 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
     # the first iterate is the converged start (a zero increment): the material's prediction
     ev = system.evaluate(u, start, t, "prediction")
     roundoff = 64.0 * np.sqrt(system.n_dofs) * np.finfo(float).eps
-    matrix_opts = opts  # what the Newton matrix is built with (its tangent floor)
     length = max(system.mesh.radius, system.mesh.length)
     for it in range(opts.max_iterations + 1):
         wset, changed = law.next_set(it == 0, u, ev.g, wset, start, f_ext)
@@ -197,7 +195,7 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
         if ev.tangent is None:  # a backtracked line-search point: its tangent now
             ev = system.evaluate(u, start, t)
         system.counters.newton_iterations += 1
-        K = system.stiffness(ev.tangent, matrix_opts)
+        K = system.stiffness(ev.tangent, opts)
         law.add_tangent(K.data, u, ev.g, wset, start)
         du = solve_linear(system, K, lin, symmetric=not np.any(wset.status == SLIP))
 
@@ -213,9 +211,8 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
                 u_a, ev_a)
 
         if opts.line_search and it > 0:
-            a, (u, ev) = line_search(trial, _merit(k, rnorm, lin.du_c), trial(1.0),
+            _, (u, ev) = line_search(trial, _merit(k, rnorm, lin.du_c), trial(1.0),
                                      opts.max_line_search)  # fmt: skip
-            matrix_opts = _stiffer_floor(opts, matrix_opts, a)
         else:
             u = u + du
             ev = system.evaluate(u, start, t)
@@ -225,26 +222,6 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
         f"Newton did not converge in {opts.max_iterations} iterations at t = {t:.6g} "
         f"(residual {residuals[-1]:.3e}, first {residuals[0]:.3e})"
     )
-
-
-def _stiffer_floor(opts: SolverOptions, matrix_opts: SolverOptions, a: float) -> SolverOptions:
-    """The Newton matrix's options after a line search that kept the fraction ``a``.
-
-    A step cut below 1 % is one the near-zero tangent of apex points blew up (steps of
-    1e2-1e3 mm at a stress-free face under a support stress): the next matrix then takes
-    a floor 100 times stiffer, up to 1e-2 of the elastic tangent (a damped step, like a
-    Levenberg-Marquardt shift on those points only); a full step restores the option's own
-    floor. Residuals are untouched: the converged state is the same.
-    """
-    if a < 1e-2:
-        floor = min(100.0 * matrix_opts.tangent_floor, max(1e-2, opts.tangent_floor))
-    elif a == 1.0:
-        floor = opts.tangent_floor
-    else:
-        return matrix_opts
-    if floor == matrix_opts.tangent_floor:
-        return matrix_opts
-    return dataclasses.replace(opts, tangent_floor=floor)
 
 
 def _finish(law: ContactLaw, u: np.ndarray, ev: Evaluation, wset: WallSet, start: SolverState,
