@@ -21,8 +21,8 @@ measured value in the reason (the doc or the code must be fixed, then the xfail 
 Table lines covered per section (56 lines, 195 printed numbers): Janssen 5, Fourier-Bessel 10,
 constitutive 9, identification 14, FEM 8, FEM mobilization 6 (with the Fourier-Bessel K(z)
 mobilization line and the force-controlled cap), studies 4. Measured on the 2-core development
-machine: the default part about 15 s, the slow part about 85 s (before the force-controlled
-row, about 30 s more).
+machine: the default part about 15 s, the slow part about 115 s (85 s of it before the
+force-controlled row was added).
 
 Excluded rows, and why:
 
