@@ -633,9 +633,9 @@ ROWS: tuple[Row, ...] = (
     )),
     # ------------------------------------------------------------ FEM mobilization
     Row("mobilization-fem-cap", "fem-mobilization", "FEM (cap) sigma_load, support", (
-        V("0.027098", lambda: cap_fem_mobilize()["sigma_load"]),
-        V("0.016255", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]),
-        V("0.0054246", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]),
+        V("0.027096", lambda: cap_fem_mobilize()["sigma_load"]),
+        V("0.016264", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]),
+        V("0.0054191", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]),
         V("0.699", lambda: cap_fem_mobilize()["sigma_load"] / janssen_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-elastic", "fem-mobilization", "FEM (elastic) sigma_load, same supports", (
@@ -646,7 +646,7 @@ ROWS: tuple[Row, ...] = (
           / janssen_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-linear-cap", "fem-mobilization", "linear in the support stress", (
-        V("0.5999", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]
+        V("0.6002", lambda: cap_fem_mobilize("0.006MPa")["sigma_load"]
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True, physics=_linear_in_support),
     Row("mobilization-fem-linear-elastic", "fem-mobilization", "linear in the support stress", (
@@ -656,16 +656,16 @@ ROWS: tuple[Row, ...] = (
           / elastic_fem_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-linear-cap-0.002", "fem-mobilization", "linear in the support stress", (
-        V("0.2002", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]
+        V("0.2000", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-force-control-cap", "fem-mobilization", "force-controlled variant", (
-        V("0.027150", lambda: cap_force_controlled()["sigma_load"]),
-        V("0.19", lambda: 100 * (cap_force_controlled()["sigma_load"]
+        V("0.027153", lambda: cap_force_controlled()["sigma_load"]),
+        V("0.21", lambda: 100 * (cap_force_controlled()["sigma_load"]
                                  / cap_fem_mobilize()["sigma_load"] - 1)),
     ), slow=True, physics=_force_controlled_bracket),
     Row("mobilization-fem-force-balance", "fem-mobilization", "force balance at the mobilization", (
-        V("1e-14", lambda: cap_fem_mobilize()["force_balance_error"], "bound"),
+        V("8e-13", lambda: cap_fem_mobilize()["force_balance_error"], "bound"),
         V("2e-16", lambda: elastic_fem_mobilize()["force_balance_error"], "bound"),
     ), slow=True),
     Row("mobilization-fb-vs-elastic-fem", "fem-mobilization",

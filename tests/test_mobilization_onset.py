@@ -50,6 +50,29 @@ def test_secant_prediction_finds_the_bisection_onset_with_fewer_increments(model
     assert cost_secant.increments < cost_bisection.increments
 
 
+@pytest.mark.parametrize("model", ["elastic", "cap"])
+def test_bracket_takes_one_increment_per_step_growing_geometrically(model):
+    """Each bracket step is one increment of ``growth`` times the last (until issue 16's
+    fourth stop the solver resumed with the previous step's next increment, which split
+    every step in two), and the platen is where each record says it is."""
+    case = _case(**{"material.model": model})
+    run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
+    first = run.step_at(run.supported_start())
+    d_guess = 0.02
+    seen = []
+    lo, hi = bracket_sliding(run, first, d_guess, 0.5 * case.column.length,
+                             lambda step, rec: seen.append((step, rec)),
+                             first_fraction=0.2, growth=1.75)
+    assert run.system.counters.failed_increments == 0  # no cut-back: the sizes are the plan
+    t = [first.t] + [step.t for step, _ in seen]
+    increments = np.diff(t)
+    expected = np.minimum(0.2 * d_guess * 1.75 ** np.arange(len(increments)), 4 * d_guess)
+    np.testing.assert_allclose(increments, expected, rtol=1e-12)
+    for step, rec in seen:  # the platen moved by t: the top's displacement is prescribed
+        assert rec.top_displacement == pytest.approx(step.t, rel=1e-12)
+    assert lo[0].t < hi[0].t  # a deforming state below a sliding one
+
+
 def test_stick_margin_is_the_distance_to_the_coulomb_limit():
     case = _case(**{"material.model": "elastic"})
     run = MobilizationRun(case, "displacement", "exact", rough_platen=False)

@@ -28,7 +28,7 @@ Excluded rows, and why:
 
 - figures and timings: Fig 2.9 curves (its printed numbers are covered), Figs 6.4-6.9 surfaces
   and the FE side-by-side plots, Figs 6.11-6.14 plots, the Fourier-Bessel vectorization
-  benchmark, the FEM mobilization benchmark (its time; its 29 increments and 185 Newton
+  benchmark, the FEM mobilization benchmark (its time; its 23 increments and 155 Newton
   iterations were measured equal), the Dask speed-up benchmark, the full report (time,
   figure count, size);
 - rows whose command is a dedicated test that already asserts the claim (tolerances, not

@@ -17,6 +17,7 @@ so the bracket shrinks at least as fast as by bisection every other evaluation.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -47,12 +48,17 @@ class PlatenRun:
                 min_fraction: float = 1e-4) -> list:  # fmt: skip
         """Converged steps from ``state`` to ``t_end`` (raises ConvergenceError).
 
-        ``min_fraction`` of the span is the smallest increment before giving up
-        (bisection probes use a large one: a failure there is an answer).
+        ``dt``: the increment (the first one is ``dt`` whatever increment the run that
+        reached ``state`` would have taken next); None: the span, or the state's next
+        increment where that is smaller. ``min_fraction`` of the span is the smallest
+        increment before giving up (bisection probes use a large one: a failure there is an
+        answer).
         """
         from granucol.fem import LoadPath, iter_solve
 
         span = t_end - state.t
+        if dt is not None:  # the increment asked for, not the one the last run would take
+            state = dataclasses.replace(state, dt=0.0)
         # plastic steps with a changing contact set take 10-20 Newton iterations; grow the
         # increment after any step that converged without a cut-back
         path = LoadPath(t_end=t_end, dt=dt or span, dt_min=max(span, 1e-300) * min_fraction,
@@ -101,16 +107,16 @@ def stick_margin(system, state) -> float:
 
 def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
                     on_step: Callable[[Any, Any], None] | None = None,
-                    first_fraction: float = 0.2):
+                    first_fraction: float = 0.2, growth: float = 1.75):
     """Growing platen increments from the step ``first`` until the far end follows.
 
     The first increment is ``first_fraction`` of ``d_guess`` (an estimate of the onset
-    displacement), each next 1.5 times the last, at most 4 ``d_guess``. A fifth rather than
-    a tenth: the reference case's force moves by 5.7e-5 (to 9.4e-6 of the earlier code's),
-    with 185 Newton iterations instead of 203 (150 x 50: 190 instead of 225). Returns
-    ``(lo, hi)``, (step, record) pairs: ``lo`` deforms, ``hi`` slides (the increment after
-    it is rigid). ``on_step(step, record)`` sees every loading step. Raises
-    ConvergenceError when nothing slides before the platen reaches ``limit``.
+    displacement), each next ``growth`` times the last, at most 4 ``d_guess``; each is one
+    increment unless it is cut back. The defaults are the cheapest of a measured grid
+    (docs/mobilization.md) that keep the reference case's force within 1e-4 of the earlier
+    default's. Returns ``(lo, hi)``, (step, record) pairs: ``lo`` deforms, ``hi`` slides
+    (the increment after it is rigid). ``on_step(step, record)`` sees every loading step.
+    Raises ConvergenceError when nothing slides before the platen reaches ``limit``.
     """
     trail = [(first, drive.record(first))]
     dt = first_fraction * d_guess
@@ -130,7 +136,7 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
             if np.isfinite(stick_margin(drive.system, trail[-2][0].state)):
                 return trail[-2], trail[-1]
             return trail[max(len(trail) - 3, 0)], trail[-2]
-        dt = min(dt * 1.5, 4 * d_guess)
+        dt = min(dt * growth, 4 * d_guess)
     raise ConvergenceError("the column did not slide within a displacement of L / 2")
 
 
