@@ -18,15 +18,21 @@ judged. ``--timeline`` prints when each sample finished.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
 import time
 
-import numpy as np
+# one BLAS thread, as the granucol command sets it: with two, the inline run competes with
+# itself for the second core and is slower (3.6 s against 4.0-5.5 s measured), and every
+# parallel run oversubscribes the cores
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from granucol import mobilization, studies
-from granucol.cases import load_case
+import numpy as np  # noqa: E402
+
+from granucol import mobilization, studies  # noqa: E402
+from granucol.cases import load_case  # noqa: E402
 
 
 def _ceiling(args) -> float:

@@ -151,3 +151,30 @@ def test_a_tiny_fem_study_gives_the_same_numbers_here_and_on_a_dask_worker(monke
         np.testing.assert_array_equal(auto.column(name), inline.column(name))
     # a longer column holds more by wall friction: the force grows with the length
     assert np.all(np.diff(inline.column("force")) > 0)
+
+
+def test_a_cluster_started_here_keeps_its_periodic_work_off_the_samples():
+    """The LocalCluster of ``dask_client`` shares this process (scheduler, client) and its
+    workers' (profiler, monitors) with the samples: its settings must reach the worker
+    process, which is where the statistical profiler would sample every 10 ms."""
+    import dask
+
+    def settings() -> dict:
+        return {key: dask.config.get(key) for key in executors.QUIET_CLUSTER}
+
+    def every_ms(dask_scheduler=None, dask_worker=None) -> dict:
+        server = dask_scheduler or dask_worker
+        return {name: pc.callback_time for name, pc in server.periodic_callbacks.items()}
+
+    with executors.dask_client(None, 1) as client:
+        on_worker = next(iter(client.run(settings).values()))
+        worker_every = next(iter(client.run(every_ms).values()))
+        scheduler_every = client.run_on_scheduler(every_ms)
+    assert on_worker == executors.QUIET_CLUSTER
+    assert worker_every["memory_monitor"] == 2000 and worker_every["monitor"] == 5000
+    # the scheduler runs in this process: its loop ticks and samples psutil less often
+    assert scheduler_every["tick"] == 1000 and scheduler_every["monitor"] == 5000
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # set only there
+    # Dask's own defaults are what the settings quieten (a renamed key would be a no-op)
+    for key in executors.QUIET_CLUSTER:
+        assert dask.config.get(key) != executors.QUIET_CLUSTER[key]

@@ -43,6 +43,17 @@ INLINE_BELOW_S = 2 * STARTUP_S
 #: import Dask in the background once the first sample has run this long (seconds)
 SPECULATIVE_IMPORT_S = 0.3
 
+#: Dask settings of a LocalCluster started here. Its scheduler and client share this
+#: process with the samples computed in it, and every periodic callback takes the GIL
+#: from them: the worker profiler samples its stacks every 10 ms, the event loops tick
+#: every 20 ms, the system and memory monitors call psutil every 0.1-0.5 s.
+QUIET_CLUSTER: dict[str, Any] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "2s",
+}
+
 Evaluate = Callable[[int], dict[str, Any]]  # index of a sample -> its result record
 Record = Callable[[int, dict[str, Any]], None]
 Submit = Callable[[Any], Callable[[int], Any]]  # client -> (index -> its future)
@@ -133,7 +144,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     cluster = None
     if scheduler is None:
         method = _start_method()
-        config = {"distributed.worker.multiprocessing-method": method} if method else {}
+        config = dict(QUIET_CLUSTER)
+        if method:
+            config["distributed.worker.multiprocessing-method"] = method
         with dask.config.set(config):
             cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
                                    processes=True, dashboard_address=None,
