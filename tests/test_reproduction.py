@@ -39,7 +39,7 @@ Excluded rows, and why:
   block (tests/fem/test_fem_friction.py), Fig 6.21 exponential in L
   (tests/test_mobilization_fem.py);
 - too expensive: the elastic half of the force-controlled mobilization row (6.3.1: 0.040549
-  MPa, +0.33 %, 1,264 Newton iterations, minutes; its cap half, 0.027150 MPa, +0.19 %, about
+  MPa, +0.33 %, 1,264 Newton iterations, minutes; its cap half, 0.027153 MPa, +0.21 %, about
   30 s, is a slow row since the third stop of issue 16, after a change had moved it to 0.010969
   unseen);
 - thesis values the doc marks as not reproduced (errata: FEM cap 0.0380 / 0.0234 / 0.0087,

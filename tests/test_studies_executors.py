@@ -172,6 +172,7 @@ def test_a_cluster_started_here_keeps_its_periodic_work_off_the_samples():
         scheduler_every = client.run_on_scheduler(every_ms)
     assert on_worker == executors.QUIET_CLUSTER
     assert worker_every["memory_monitor"] == 2000 and worker_every["monitor"] == 5000
+    assert "profile" not in worker_every  # no statistical profiler on the worker
     # the scheduler runs in this process: its loop ticks and samples psutil less often
     assert scheduler_every["tick"] == 1000 and scheduler_every["monitor"] == 5000
     assert dask.config.get("distributed.worker.profile.enabled") is True  # set only there

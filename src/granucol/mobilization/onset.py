@@ -112,11 +112,14 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
 
     The first increment is ``first_fraction`` of ``d_guess`` (an estimate of the onset
     displacement), each next ``growth`` times the last, at most 4 ``d_guess``; each is one
-    increment unless it is cut back. The defaults are the cheapest of a measured grid
-    (docs/mobilization.md) that keep the reference case's force within 1e-4 of the earlier
-    default's. Returns ``(lo, hi)``, (step, record) pairs: ``lo`` deforms, ``hi`` slides
-    (the increment after it is rigid). ``on_step(step, record)`` sees every loading step.
-    Raises ConvergenceError when nothing slides before the platen reaches ``limit``.
+    increment unless it is cut back. The defaults come from a measured grid
+    (docs/mobilization.md): the one point that keeps the reference case's force within 1e-4
+    of the earlier default's, its line-search trials below 10 % and its median Newton count
+    at 5 (cheaper points miss one of these; 0.15 x 2.0 also cuts back at 150 x 50).
+
+    Returns ``(lo, hi)``, (step, record) pairs: ``lo`` deforms, ``hi`` slides (the increment
+    after it is rigid). ``on_step(step, record)`` sees every loading step. Raises
+    ConvergenceError when nothing slides before the platen reaches ``limit``.
     """
     trail = [(first, drive.record(first))]
     dt = first_fraction * d_guess
