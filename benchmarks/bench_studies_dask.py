@@ -9,19 +9,21 @@ process and one forked Dask worker take the remaining samples from one queue (tw
 computing processes in all); each run starts its own cluster, so the start-up is in its
 time, as a command pays it. Runs alternate (inline, auto[, ceiling], inline, ...) after
 one warm-up sample, and medians are compared: the machine may be shared and noisy.
-``--ceiling`` also times the samples split over as many independent processes as workers,
-started together (their imports and warm-up not counted): the speed-up this machine allows
-at the moment (below 2 when other programs use the cores), against which ``auto`` is
-judged. ``--timeline`` prints when each sample finished.
+``--ceiling`` also times the samples on as many warm processes as workers, forked from
+this one after the warm-up and taking the samples from one shared counter (no Dask, no
+import, no start-up): the speed-up this machine allows at the moment with this order of the
+samples (below 2 when other programs or a shared cache slow two processes), against which
+``auto`` is judged. Until issue 16's fourth stop the ceiling split the samples alternately
+between two fresh processes, an uneven split that came out below ``auto``.
+``--timeline`` prints when each sample finished.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import statistics
-import subprocess
-import sys
 import time
 
 # one BLAS thread, as the granucol command sets it: with two, the inline run competes with
@@ -33,15 +35,33 @@ import numpy as np  # noqa: E402
 
 from granucol import mobilization, studies  # noqa: E402
 from granucol.cases import load_case  # noqa: E402
+from granucol.studies.running import evaluate_sample  # noqa: E402
 
 
-def _ceiling(args) -> float:
-    """The slowest of ``workers`` independent processes, each a share of the samples."""
-    argv = [sys.executable, __file__, "--model", args.model, "--nr", str(args.nr), "--nz",
-            str(args.nz), "--workers", str(args.workers)]
-    procs = [subprocess.Popen([*argv, "--part", str(i)], stdout=subprocess.PIPE, text=True)
-             for i in range(args.workers)]
-    return max(float(p.communicate()[0].split()[-1]) for p in procs)
+def _ceiling(case, samples, workers: int) -> float:
+    """The samples on ``workers`` warm processes forked from this one, taking them from one
+    shared counter (no Dask, no start-up, no import): what any executor could reach here."""
+    context = multiprocessing.get_context("fork")
+    taken, go = context.Value("i", 0), context.Event()
+    base = case.model_dump()
+
+    def work() -> None:
+        go.wait()
+        while True:
+            with taken.get_lock():
+                i, taken.value = taken.value, taken.value + 1
+            if i >= len(samples):
+                return
+            evaluate_sample("fem", base, samples[i].overrides, samples[i].seed)
+
+    processes = [context.Process(target=work) for _ in range(workers)]
+    for process in processes:
+        process.start()
+    start = time.perf_counter()
+    go.set()
+    for process in processes:
+        process.join()
+    return time.perf_counter() - start
 
 
 def main() -> None:
@@ -53,7 +73,6 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--ceiling", action="store_true")
     parser.add_argument("--timeline", action="store_true")
-    parser.add_argument("--part", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     case = load_case().with_overrides({"material.model": args.model, "mesh.nr": args.nr,
                                        "mesh.nz": args.nz})
@@ -61,12 +80,6 @@ def main() -> None:
             "column.length": [75.0, 120.0, 150.0, 225.0]}
     samples = studies.sweep_samples(grid)
     mobilization.fem_mobilization(case)  # warm-up: first-call costs are no one's
-    if args.part is not None:  # one of the independent processes of --ceiling
-        start = time.perf_counter()
-        studies.run_study("sweep", "fem", case, samples[args.part::args.workers],
-                          scheduler="inline")
-        print(time.perf_counter() - start)
-        return
     label = f"{len(samples)} FEM samples ({args.model}, {args.nr} x {args.nz})"
     times: dict[str, list[float]] = {"inline": [], "auto": [], "ceiling": []}
     forces = {}
@@ -86,16 +99,16 @@ def main() -> None:
             if args.timeline:
                 print("  finished at " + " ".join(f"{t - start:.1f}" for t in stamps[1:]))
         if args.ceiling:
-            times["ceiling"].append(_ceiling(args))
-            print(f"{label}, ceiling: {times['ceiling'][-1]:.1f} s ({args.workers} independent "
-                  "processes, the slowest)", flush=True)
+            times["ceiling"].append(_ceiling(case, samples, args.workers))
+            print(f"{label}, ceiling: {times['ceiling'][-1]:.1f} s ({args.workers} warm "
+                  "processes from one queue, no start-up)", flush=True)
     same = np.array_equal(forces["inline"], forces["auto"], equal_nan=True)
     inline, auto = statistics.median(times["inline"]), statistics.median(times["auto"])
     print(f"median of {args.repeat}: inline {inline:.1f} s, {args.workers} workers {auto:.1f} s "
           f"(start-up included): speed-up {inline / auto:.2f} (identical forces: {same})")
     if args.ceiling:
         ceiling = statistics.median(times["ceiling"])
-        print(f"ceiling: {args.workers} independent processes {ceiling:.1f} s: at most "
+        print(f"ceiling: {args.workers} warm processes {ceiling:.1f} s: at most "
               f"{inline / ceiling:.2f} x on this machine now; {args.workers} workers reach "
               f"{ceiling / auto:.0%} of it")
 
