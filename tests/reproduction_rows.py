@@ -322,13 +322,19 @@ def cap_force_controlled() -> dict[str, Any]:
     return fem_mobilize("--control", "force")
 
 
+def elastic_force_controlled() -> dict[str, Any]:
+    return elastic_fem_mobilize(None, "--control", "force")
+
+
 def _force_controlled_bracket() -> None:
     """The force-controlled onset is the last converged loaded-end stress of a bisection
-    whose bracket closed to the tolerance (1e-4), above the support stress, in equilibrium."""
-    r = cap_force_controlled()
-    a, b = r["onset_bracket"]
-    assert a <= r["onset"] < b and (b - a) <= 1e-4 * b
-    assert r["sigma_load"] > r["support"] and r["force_balance_error"] < 1e-10
+    whose bracket closed to the tolerance (1e-4), above the support stress, in equilibrium
+    (cap and elastic)."""
+    for forced in (cap_force_controlled, elastic_force_controlled):
+        r = forced()
+        a, b = r["onset_bracket"]
+        assert a <= r["onset"] < b and (b - a) <= 1e-4 * b
+        assert r["sigma_load"] > r["support"] and r["force_balance_error"] < 1e-10
 
 
 def _cov_is_std_over_mean() -> None:
@@ -660,6 +666,9 @@ ROWS: tuple[Row, ...] = (
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True),
     Row("mobilization-fem-force-control-cap", "fem-mobilization", "force-controlled variant", (
+        V("0.040549", lambda: elastic_force_controlled()["sigma_load"]),
+        V("0.33", lambda: 100 * (elastic_force_controlled()["sigma_load"]
+                                 / elastic_fem_mobilize()["sigma_load"] - 1)),
         V("0.027153", lambda: cap_force_controlled()["sigma_load"]),
         V("0.21", lambda: 100 * (cap_force_controlled()["sigma_load"]
                                  / cap_fem_mobilize()["sigma_load"] - 1)),

@@ -18,11 +18,11 @@ Rows whose computation takes more than ~5 s on the 2-core development machine ar
 mobilization, studies). Numbers the code no longer reproduces are strict ``xfail`` with the
 measured value in the reason (the doc or the code must be fixed, then the xfail removed).
 
-Table lines covered per section (56 lines, 195 printed numbers): Janssen 5, Fourier-Bessel 10,
+Table lines covered per section (56 lines, 197 printed numbers): Janssen 5, Fourier-Bessel 10,
 constitutive 9, identification 14, FEM 8, FEM mobilization 6 (with the Fourier-Bessel K(z)
-mobilization line and the force-controlled cap), studies 4. Measured on the 2-core development
-machine: the default part about 15 s, the slow part about 115 s (85 s of it before the
-force-controlled row was added).
+mobilization line and the force-controlled row, cap and elastic), studies 4. Measured on the
+2-core development machine: the default part about 15 s, the slow part about 115 s (85 s of
+it before the force-controlled row was added, measured before its elastic half joined it).
 
 Excluded rows, and why:
 
@@ -38,10 +38,10 @@ Excluded rows, and why:
   (tests/fem/test_fem_newton.py; the iteration counts of the same row are covered), the sliding
   block (tests/fem/test_fem_friction.py), Fig 6.21 exponential in L
   (tests/test_mobilization_fem.py);
-- too expensive: the elastic half of the force-controlled mobilization row (6.3.1: 0.040549
-  MPa, +0.33 %, 1,264 Newton iterations, minutes; its cap half, 0.027153 MPa, +0.21 %, about
-  30 s, is a slow row since the third stop of issue 16, after a change had moved it to 0.010969
-  unseen);
+- (none too expensive any more: the force-controlled mobilization row, 6.3.1, became a slow
+  row in the third stop of issue 16 with its cap half, after a change had moved it to
+  0.010969 unseen, and its elastic half joined it in the fourth, when the bracket fix brought
+  that run from minutes to 13 s, 1,259 Newton iterations);
 - thesis values the doc marks as not reproduced (errata: FEM cap 0.0380 / 0.0234 / 0.0087,
   "40 times", p_axial ~ 0.07, void ratio 1.56 ...) are not ours to recompute.
 """
