@@ -1,6 +1,7 @@
 """Locating the onset of rigid sliding (granucol.mobilization.onset) and the supported start."""
 
 import math
+import types
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ from granucol.cases import load_case
 from granucol.fem import STICK
 from granucol.mobilization import RIGID_RATIO
 from granucol.mobilization.fem import MobilizationRun, fem_mobilization
-from granucol.mobilization.onset import bracket_sliding, locate_sliding, stick_margin
+from granucol.mobilization.onset import PlatenRun, bracket_sliding, locate_sliding, stick_margin
 
 COARSE = {"mesh.nr": 8, "mesh.nz": 16}
 
@@ -71,6 +72,53 @@ def test_bracket_takes_one_increment_per_step_growing_geometrically(model):
     for step, rec in seen:  # the platen moved by t: the top's displacement is prescribed
         assert rec.top_displacement == pytest.approx(step.t, rel=1e-12)
     assert lo[0].t < hi[0].t  # a deforming state below a sliding one
+
+
+class _FakePlaten:
+    """A platen run whose increments above ``hardest`` fail once and converge in halves, and
+    whose far end follows the platen rigidly from ``onset`` on."""
+
+    direction = "down"
+
+    def __init__(self, hardest: float, onset: float):
+        from granucol.fem import SolverCounters
+
+        self.system = types.SimpleNamespace(counters=SolverCounters())
+        self.hardest, self.onset, self.planned = hardest, onset, []
+
+    def advance(self, state, t_end, dt=None, min_fraction=1e-4):
+        self.planned.append(dt)
+        sizes = [dt]
+        if dt > self.hardest:
+            self.system.counters.failed_increments += 1
+            sizes = [dt / 2, dt / 2]
+        steps, t = [], state.t
+        for size in sizes:
+            t += size
+            steps.append(types.SimpleNamespace(t=t, dt=size, state=types.SimpleNamespace(t=t)))
+        return steps
+
+    def record(self, step):
+        return types.SimpleNamespace(top_displacement=step.t,
+                                     bottom_displacement=max(0.0, step.t - self.onset))
+
+    velocity_ratio = PlatenRun.velocity_ratio
+
+
+def test_after_a_cut_back_the_bracket_grows_from_what_converged(monkeypatch):
+    import granucol.mobilization.onset as onset
+
+    monkeypatch.setattr(onset, "stick_margin", lambda system, state: math.inf)
+    drive = _FakePlaten(hardest=0.5, onset=3.0)
+    start = types.SimpleNamespace(t=0.0, state=types.SimpleNamespace(t=0.0))
+    lo, hi = bracket_sliding(drive, start, 1.0, 100.0, first_fraction=0.1, growth=2.0)
+    # 0.8 fails and converges as 0.4 + 0.4: the next is 2 x 0.4, not 2 x 0.8 (which fails
+    # again) and so on up to the cap of 4 d_guess
+    assert drive.planned[:5] == pytest.approx([0.1, 0.2, 0.4, 0.8, 0.8])
+    # every increment of a cut-back step is checked, not only its last: the step 2.3 -> 3.1
+    # crosses the onset in its second half and the next, 3.1 -> 3.9, is rigid in both
+    # halves; checking only the last half would give the bracket 3.1 - 3.5, past the onset
+    assert lo[0].t < drive.onset <= hi[0].t
 
 
 def test_stick_margin_is_the_distance_to_the_coulomb_limit():

@@ -112,7 +112,8 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
 
     The first increment is ``first_fraction`` of ``d_guess`` (an estimate of the onset
     displacement), each next ``growth`` times the last, at most 4 ``d_guess``; each is one
-    increment unless it is cut back. The defaults come from a measured grid
+    increment unless it is cut back, and after a cut-back the next is ``growth`` times the
+    largest increment of the step that converged. The defaults come from a measured grid
     (docs/mobilization.md): the one point that keeps the reference case's force within 1e-4
     of the earlier default's, its line-search trials below 10 % and its median Newton count
     at 5 (cheaper points miss one of these; 0.15 x 2.0 also cuts back at 150 x 50).
@@ -124,21 +125,27 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
     trail = [(first, drive.record(first))]
     dt = first_fraction * d_guess
     while trail[-1][0].t < limit:
+        failed = drive.system.counters.failed_increments
         try:
             new = drive.advance(trail[-1][0].state, trail[-1][0].t + dt, dt)
         except ConvergenceError as exc:
             raise ConvergenceError(f"mobilization run stopped before sliding: {exc}") from exc
+        before = len(trail)
         for s in new:
             rec = drive.record(s)
             trail.append((s, rec))
             if on_step is not None:
                 on_step(s, rec)
-        if drive.velocity_ratio(trail[-2][1], trail[-1][1]) >= RIGID_RATIO:
-            # the increment moved rigidly: the state before it slides unless a wall node
-            # of it is still stuck (the onset then lies within the increment)
-            if np.isfinite(stick_margin(drive.system, trail[-2][0].state)):
-                return trail[-2], trail[-1]
-            return trail[max(len(trail) - 3, 0)], trail[-2]
+        # the first rigid increment of the step (a cut-back step has several): the state
+        # before it slides unless a wall node of it is still stuck (the onset then lies
+        # within the increment)
+        for k in range(before, len(trail)):
+            if drive.velocity_ratio(trail[k - 1][1], trail[k][1]) >= RIGID_RATIO:
+                if np.isfinite(stick_margin(drive.system, trail[k - 1][0].state)):
+                    return trail[k - 1], trail[k]
+                return trail[max(k - 2, 0)], trail[k - 1]
+        if drive.system.counters.failed_increments > failed:
+            dt = max(s.dt for s in new)  # cut back: grow from what converged, not what failed
         dt = min(dt * growth, 4 * d_guess)
     raise ConvergenceError("the column did not slide within a displacement of L / 2")
 
