@@ -665,7 +665,7 @@ ROWS: tuple[Row, ...] = (
         V("0.2000", lambda: cap_fem_mobilize("0.002MPa")["sigma_load"]
           / cap_fem_mobilize()["sigma_load"]),
     ), slow=True),
-    Row("mobilization-fem-force-control-cap", "fem-mobilization", "force-controlled variant", (
+    Row("mobilization-fem-force-control", "fem-mobilization", "force-controlled variant", (
         V("0.040549", lambda: elastic_force_controlled()["sigma_load"]),
         V("0.33", lambda: 100 * (elastic_force_controlled()["sigma_load"]
                                  / elastic_fem_mobilize()["sigma_load"] - 1)),

@@ -75,8 +75,9 @@ def test_bracket_takes_one_increment_per_step_growing_geometrically(model):
 
 
 class _FakePlaten:
-    """A platen run whose increments above ``hardest`` fail once and converge in halves, and
-    whose far end follows the platen rigidly from ``onset`` on."""
+    """A platen run whose increments above ``hardest`` fail once and converge as the solver's
+    cut-back by 4 and regrowth by 2 would: dt / 4, dt / 4, dt / 2. Its far end follows the
+    platen rigidly from ``onset`` on."""
 
     direction = "down"
 
@@ -88,14 +89,15 @@ class _FakePlaten:
 
     def advance(self, state, t_end, dt=None, min_fraction=1e-4):
         self.planned.append(dt)
-        sizes = [dt]
+        sizes, cutbacks = [dt], 0
         if dt > self.hardest:
             self.system.counters.failed_increments += 1
-            sizes = [dt / 2, dt / 2]
+            sizes, cutbacks = [dt / 4, dt / 4, dt / 2], 1
         steps, t = [], state.t
-        for size in sizes:
+        for k, size in enumerate(sizes):
             t += size
-            steps.append(types.SimpleNamespace(t=t, dt=size, state=types.SimpleNamespace(t=t)))
+            steps.append(types.SimpleNamespace(t=t, dt=size, cutbacks=cutbacks if k == 0 else 0,
+                                               state=types.SimpleNamespace(t=t)))
         return steps
 
     def record(self, step):
@@ -105,20 +107,31 @@ class _FakePlaten:
     velocity_ratio = PlatenRun.velocity_ratio
 
 
-def test_after_a_cut_back_the_bracket_grows_from_what_converged(monkeypatch):
+def _bracket_of(drive, monkeypatch, margin):
     import granucol.mobilization.onset as onset
 
-    monkeypatch.setattr(onset, "stick_margin", lambda system, state: math.inf)
-    drive = _FakePlaten(hardest=0.5, onset=3.0)
+    monkeypatch.setattr(onset, "stick_margin", lambda system, state: margin(state.t))
     start = types.SimpleNamespace(t=0.0, state=types.SimpleNamespace(t=0.0))
-    lo, hi = bracket_sliding(drive, start, 1.0, 100.0, first_fraction=0.1, growth=2.0)
-    # 0.8 fails and converges as 0.4 + 0.4: the next is 2 x 0.4, not 2 x 0.8 (which fails
-    # again) and so on up to the cap of 4 d_guess
+    return bracket_sliding(drive, start, 1.0, 100.0, first_fraction=0.1, growth=2.0)
+
+
+def test_after_a_cut_back_the_bracket_grows_from_what_converged(monkeypatch):
+    drive = _FakePlaten(hardest=0.5, onset=3.0)
+    lo, hi = _bracket_of(drive, monkeypatch, lambda t: math.inf)
+    # 0.8 fails and converges as 0.2 + 0.2 + 0.4: the next is 2 x 0.4 (the largest that
+    # converged), not 2 x 0.8 (which fails again) nor 2 x 0.2
     assert drive.planned[:5] == pytest.approx([0.1, 0.2, 0.4, 0.8, 0.8])
-    # every increment of a cut-back step is checked, not only its last: the step 2.3 -> 3.1
-    # crosses the onset in its second half and the next, 3.1 -> 3.9, is rigid in both
-    # halves; checking only the last half would give the bracket 3.1 - 3.5, past the onset
-    assert lo[0].t < drive.onset <= hi[0].t
+    # t: 0.1 0.3 0.7 | 0.9 1.1 1.5 | 1.7 1.9 2.3 | 2.5 2.7 3.1 | 3.3 3.5 3.9. Every increment
+    # of a cut-back step is checked, not only its last: 2.7 -> 3.1 crosses the onset and
+    # 3.1 -> 3.3 is the first rigid one; the last increment alone would give 3.3 - 3.5
+    assert (lo[0].t, hi[0].t) == pytest.approx((2.7, 3.1))
+
+
+def test_a_stuck_state_before_the_first_rigid_increment_brackets_that_increment(monkeypatch):
+    """A state with a stuck wall node cannot slide: the onset lies within the increment."""
+    drive = _FakePlaten(hardest=0.5, onset=3.0)
+    lo, hi = _bracket_of(drive, monkeypatch, lambda t: 1.0 if t < 3.2 else math.inf)
+    assert (lo[0].t, hi[0].t) == pytest.approx((3.1, 3.3))
 
 
 def test_stick_margin_is_the_distance_to_the_coulomb_limit():

@@ -21,8 +21,9 @@ measured value in the reason (the doc or the code must be fixed, then the xfail 
 Table lines covered per section (56 lines, 197 printed numbers): Janssen 5, Fourier-Bessel 10,
 constitutive 9, identification 14, FEM 8, FEM mobilization 6 (with the Fourier-Bessel K(z)
 mobilization line and the force-controlled row, cap and elastic), studies 4. Measured on the
-2-core development machine: the default part about 15 s, the slow part about 115 s (85 s of
-it before the force-controlled row was added, measured before its elastic half joined it).
+2-core development machine, serial: the default part 8 s, the slow part 51 s (issue 16's
+fourth stop, with both halves of the force-controlled row; 115 s in the third stop, before
+the bracket fix).
 
 Excluded rows, and why:
 

@@ -125,7 +125,6 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
     trail = [(first, drive.record(first))]
     dt = first_fraction * d_guess
     while trail[-1][0].t < limit:
-        failed = drive.system.counters.failed_increments
         try:
             new = drive.advance(trail[-1][0].state, trail[-1][0].t + dt, dt)
         except ConvergenceError as exc:
@@ -144,7 +143,7 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
                 if np.isfinite(stick_margin(drive.system, trail[k - 1][0].state)):
                     return trail[k - 1], trail[k]
                 return trail[max(k - 2, 0)], trail[k - 1]
-        if drive.system.counters.failed_increments > failed:
+        if any(s.cutbacks for s in new):
             dt = max(s.dt for s in new)  # cut back: grow from what converged, not what failed
         dt = min(dt * growth, 4 * d_guess)
     raise ConvergenceError("the column did not slide within a displacement of L / 2")
