@@ -3,7 +3,9 @@
     python benchmarks/bench_studies_dask.py [--model elastic] [--nr 30 --nz 25] [--repeat 3]
                                             [--ceiling]
 
-Measures; asserts nothing. The parallel run is the default executor (``auto``) with
+Measures; asserts nothing. ``processes`` (``--scheduler processes``: this process and
+forked processes, no Dask) is timed as well. The parallel run is the default executor
+(``auto``) with
 ``--workers 2``: the first sample inline and timed, then, when a cluster pays, this
 process and one forked Dask worker take the remaining samples from one queue (two
 computing processes in all); each run starts its own cluster, so the start-up is in its
@@ -81,20 +83,20 @@ def main() -> None:
     samples = studies.sweep_samples(grid)
     mobilization.fem_mobilization(case)  # warm-up: first-call costs are no one's
     label = f"{len(samples)} FEM samples ({args.model}, {args.nr} x {args.nz})"
-    times: dict[str, list[float]] = {"inline": [], "auto": [], "ceiling": []}
+    times: dict[str, list[float]] = {"inline": [], "auto": [], "processes": [], "ceiling": []}
     forces = {}
     for _ in range(args.repeat):
-        for mode in ("inline", "auto"):
+        for mode in ("inline", "auto", "processes"):
             stamps: list[float] = []
             start = time.perf_counter()
             result = studies.run_study(
                 "sweep", "fem", case, samples, workers=args.workers,
-                scheduler="inline" if mode == "inline" else None,
+                scheduler=None if mode == "auto" else mode,
                 on_progress=lambda done, total, at=stamps: at.append(time.perf_counter()))
             times[mode].append(time.perf_counter() - start)
             forces[mode] = result.column("force")
             ok = sum(1 for o in result.outputs if o.get("ok"))
-            print(f"{label}, {mode:>6}: {times[mode][-1]:.1f} s ({ok} ok; executor "
+            print(f"{label}, {mode:>9}: {times[mode][-1]:.1f} s ({ok} ok; executor "
                   f"{result.executor}: {result.executor_reason})", flush=True)
             if args.timeline:
                 print("  finished at " + " ".join(f"{t - start:.1f}" for t in stamps[1:]))
@@ -102,10 +104,13 @@ def main() -> None:
             times["ceiling"].append(_ceiling(case, samples, args.workers))
             print(f"{label}, ceiling: {times['ceiling'][-1]:.1f} s ({args.workers} warm "
                   "processes from one queue, no start-up)", flush=True)
-    same = np.array_equal(forces["inline"], forces["auto"], equal_nan=True)
+    same = all(np.array_equal(forces["inline"], forces[m], equal_nan=True)
+               for m in ("auto", "processes"))
     inline, auto = statistics.median(times["inline"]), statistics.median(times["auto"])
+    forked = statistics.median(times["processes"])
     print(f"median of {args.repeat}: inline {inline:.1f} s, {args.workers} workers {auto:.1f} s "
-          f"(start-up included): speed-up {inline / auto:.2f} (identical forces: {same})")
+          f"(start-up included): speed-up {inline / auto:.2f}; --scheduler processes "
+          f"{forked:.1f} s: {inline / forked:.2f} (identical forces: {same})")
     if args.ceiling:
         ceiling = statistics.median(times["ceiling"])
         print(f"ceiling: {args.workers} warm processes {ceiling:.1f} s: at most "

@@ -257,7 +257,8 @@ def mobilize_study_command(
     ] = None,
     method: Annotated[str, typer.Option("--method", help="fem | janssen")] = "fem",
     scheduler: Annotated[
-        str | None, typer.Option("--scheduler", help="Dask scheduler address or 'inline'.")
+        str | None,
+        typer.Option("--scheduler", help="Dask scheduler address, 'inline' or 'processes'."),
     ] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="LocalCluster workers.")] = None,
     measurements: Annotated[

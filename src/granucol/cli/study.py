@@ -35,7 +35,8 @@ MethodOption = Annotated[
 SchedulerOption = Annotated[
     str | None,
     typer.Option("--scheduler", help="Address of a Dask scheduler; 'inline' runs in-process "
-                 "without Dask; default: a LocalCluster sized to the machine."),
+                 "without Dask; 'processes' here and on forked processes, without Dask "
+                 "(Linux); default: a LocalCluster sized to the machine."),
 ]
 WorkersOption = Annotated[
     int | None, typer.Option("--workers", help="Workers of the LocalCluster (default: cores).")
@@ -100,8 +101,9 @@ def _execute(kind, method, case, samples, folder, scheduler, workers, fresh, as_
 
 
 def executor_line(result: studies.StudyResult) -> str:
-    """Where the samples ran: inline (this process) or on Dask."""
-    where = "inline" if result.executor == "inline" else "on Dask"
+    """Where the samples ran: inline (this process), on forked processes or on Dask."""
+    where = {"inline": "inline", "processes": "here and on forked processes"}.get(
+        result.executor, "on Dask")
     reason = getattr(result, "executor_reason", "")
     return f"samples computed {where} (executor: {result.executor})" + (
         f": {reason}" if reason else "")

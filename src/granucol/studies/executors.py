@@ -79,12 +79,14 @@ def run_inline(todo: Sequence[int], evaluate: Evaluate, record: Record,
     return Ran("inline", reason)
 
 
-def decide(first_s: float, remaining: int, processes: int,
-           startup_s: float = STARTUP_S) -> tuple[bool, str]:
+def decide(first_s: float, remaining: int, processes: int, startup_s: float = STARTUP_S,
+           starting: str = "a cluster takes to start",
+           helpers: tuple[str, str] = ("Dask worker", "Dask workers")) -> tuple[bool, str]:
     """Whether ``processes`` processes pay for a cluster, and why (a sentence).
 
     ``first_s``: the measured time of the first sample; ``remaining``: samples left. A
-    cluster pays when the work left per process exceeds its start-up cost.
+    cluster pays when the work left per process exceeds its start-up cost. ``starting`` and
+    ``helpers`` (singular, plural) name the start-up and the other processes in the sentence.
     """
     if processes < 2:
         return False, "1 worker: inline"
@@ -94,9 +96,9 @@ def decide(first_s: float, remaining: int, processes: int,
     head = (f"{remaining} samples left at {first_s:.2g} s each, {per_process:.2g} s per "
             f"process on {processes}")
     if per_process < startup_s:
-        return False, f"{head}: less than the ~{startup_s:g} s a cluster takes to start, inline"
-    return True, (f"{head}: more than the ~{startup_s:g} s a cluster takes to start, this "
-                  f"process and {processes - 1} Dask worker{'s' if processes > 2 else ''}")
+        return False, f"{head}: less than the ~{startup_s:g} s {starting}, inline"
+    return True, (f"{head}: more than the ~{startup_s:g} s {starting}, this process and "
+                  f"{processes - 1} {helpers[processes > 2]}")
 
 
 def _start_method() -> str | None:

@@ -49,7 +49,7 @@ class StudyResult:
     base: dict[str, Any]
     seed: int
     extra: dict[str, Any] = field(default_factory=dict)
-    executor: str = "inline"  # "inline" or "dask": where the computed samples ran
+    executor: str = "inline"  # "inline", "dask" or "processes": where the samples ran
     executor_reason: str = ""  # why there (the rule of granucol.studies.executors.decide)
 
     @property

@@ -8,13 +8,13 @@ from typing import Any
 
 from granucol.cases import Case, validate_case
 from granucol.errors import ConvergenceError, InputError
-from granucol.studies import executors
+from granucol.studies import executors, processes
 from granucol.studies.methods import check_method, method_function
 from granucol.studies.results import StudyResult
 from granucol.studies.samples import Sample
 from granucol.studies.store import check_store, read_record, write_record
 
-EXECUTORS = ("auto", "inline", "dask")
+EXECUTORS = ("auto", "inline", "dask", "processes")
 
 
 def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str, Any],
@@ -74,9 +74,11 @@ def run_study(
     processes of an in-process LocalCluster, ``workers`` computing processes in all
     (default: the machine's cores; ``executor="dask"``: ``workers`` Dask workers and this
     process only coordinates); ``"inline"`` ->
-    sequentially in this process; otherwise the address of an existing Dask scheduler.
-    ``executor`` (with no address): ``"auto"`` decides as described in
-    :mod:`granucol.studies.executors`, ``"inline"`` or ``"dask"`` force one; the result's
+    sequentially in this process; ``"processes"`` -> this process and ``workers - 1``
+    processes forked from it, without Dask (:mod:`granucol.studies.processes`); otherwise
+    the address of an existing Dask scheduler. ``executor`` (with no address): ``"auto"``
+    decides as described in :mod:`granucol.studies.executors`, ``"inline"``, ``"dask"`` or
+    ``"processes"`` force one; the result's
     ``executor`` says where the samples ran and ``executor_reason`` why; ``on_note`` is
     told the same in one line (for stderr). ``fresh``: ignore the stored samples and
     recompute (and overwrite) every one. A stored record that cannot be read back as this
@@ -118,6 +120,8 @@ def run_study(
         ran = executors.Ran("inline", "every sample was stored: nothing to compute")
     elif scheduler == "inline" or executor == "inline":
         ran = executors.run_inline(todo, evaluate, record, "inline requested")
+    elif scheduler == "processes" or executor == "processes":
+        ran = processes.run_processes(todo, evaluate, record, workers)
     elif scheduler is not None or executor == "dask":
         ran = executors.run_dask(todo, submit, record, scheduler, workers)
     else:

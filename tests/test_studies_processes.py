@@ -1,0 +1,88 @@
+"""``--scheduler processes``: this process and forked processes from one queue, no Dask."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from granucol import studies
+from granucol.cases import load_case
+from granucol.studies import processes
+from granucol.studies import running as study_running
+
+pytestmark = pytest.mark.skipif(not processes.available(), reason="needs fork (Linux)")
+
+
+def _tiny_fem():
+    case = load_case().with_overrides({"material.model": "elastic", "mesh.nr": 4,
+                                       "mesh.nz": 8})
+    samples = studies.sweep_samples({"column.length": [60.0, 90.0, 120.0, 150.0, 180.0,
+                                                       210.0]})
+    return case, samples
+
+
+def test_forked_processes_give_the_numbers_of_an_inline_run(monkeypatch, tmp_path):
+    monkeypatch.setattr(processes, "STARTUP_S", 0.0)  # fork even for tiny samples
+    case, samples = _tiny_fem()
+    progress = []
+    forked = studies.run_study("sweep", "fem", case, samples, workers=2, store=tmp_path,
+                               scheduler="processes",
+                               on_progress=lambda done, total: progress.append(done))
+    inline = studies.run_study("sweep", "fem", case, samples, scheduler="inline")
+    assert forked.executor == "processes"
+    assert "1 forked process" in forked.executor_reason
+    here, there = (int(forked.executor_reason.split("; ")[1].split()[0]),
+                   int(forked.executor_reason.split(", ")[-1].split()[0]))
+    assert here + there == len(samples) - 1 and there >= 1  # the worker computed some
+    assert all(o["ok"] for o in forked.outputs)
+    for name in ("force", "sigma_load", "newton_iterations", "force_balance_error"):
+        np.testing.assert_array_equal(forked.column(name), inline.column(name))
+    assert progress == list(range(len(samples) + 1))  # every sample recorded, in this process
+    # a longer column holds more by wall friction: the force grows with the length
+    assert np.all(np.diff(inline.column("force")) > 0)
+    # every sample was stored by this process: a resume computes nothing
+    resumed = studies.run_study("sweep", "fem", case, samples, workers=2, store=tmp_path,
+                                scheduler="processes")
+    assert "stored" in resumed.executor_reason
+    np.testing.assert_array_equal(resumed.column("force"), inline.column("force"))
+
+
+def test_cheap_samples_are_not_worth_a_fork_and_the_reason_says_so():
+    case = load_case()
+    samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0, 300.0]})
+    result = studies.run_study("sweep", "janssen", case, samples, workers=2,
+                               executor="processes")
+    assert result.executor == "inline"
+    assert "less than the ~0.1 s forking the workers takes" in result.executor_reason
+    one = studies.run_study("sweep", "janssen", case, samples, workers=1,
+                            executor="processes")
+    assert one.executor == "inline" and one.executor_reason == "1 worker: inline"
+
+
+def test_a_defect_on_a_forked_worker_ends_the_study(monkeypatch):
+    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
+    case, samples = _tiny_fem()
+    parent = os.getpid()
+    original = study_running.evaluate_sample
+
+    def defective_in_a_worker(*args):
+        if os.getpid() != parent:
+            raise TypeError("a coding error in a worker")
+        return original(*args)
+
+    monkeypatch.setattr(study_running, "evaluate_sample", defective_in_a_worker)
+    with pytest.raises(TypeError, match="coding error in a worker"):
+        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
+
+
+def test_study_cli_with_forked_processes(cli, tmp_path):
+    code, out, err = cli("study", "sweep", "--vary", "loading.support=0.002,0.006,0.010",
+                         "--scheduler", "processes", "--workers", "2", "--out",
+                         str(tmp_path), "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    # three Janssen samples do not repay a fork: inline, and the JSON says why
+    assert data["executor"] == "inline" and "forking" in data["executor_reason"]
+    forces = [r["sigma_load"] for r in data["results"]]
+    assert forces == pytest.approx([0.2 * forces[2], 0.6 * forces[2], forces[2]], rel=1e-12)
