@@ -1,13 +1,17 @@
 """``--scheduler processes``: this process and forked processes from one queue, no Dask."""
 
 import json
+import multiprocessing
 import os
+import threading
+from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 import pytest
 
 from granucol import studies
 from granucol.cases import load_case
+from granucol.errors import InputError
 from granucol.studies import processes
 from granucol.studies import running as study_running
 
@@ -22,19 +26,42 @@ def _tiny_fem():
     return case, samples
 
 
-def test_forked_processes_give_the_numbers_of_an_inline_run(monkeypatch, tmp_path):
+def _with_pids(monkeypatch):
+    """evaluate_sample that also reports the process that computed the sample."""
+    original = study_running.evaluate_sample
+
+    def evaluate(*args):
+        result = original(*args)
+        result["outputs"]["pid"] = float(os.getpid())
+        return result
+
+    monkeypatch.setattr(study_running, "evaluate_sample", evaluate)
+
+
+def _no_workers_left():
+    assert multiprocessing.active_children() == []
+    assert processes._EVALUATE is None  # the parent never holds a study's evaluate
+    assert not [t for t in threading.enumerate() if t.name == "granucol-process-feeder"]
+
+
+@pytest.mark.parametrize("workers", [2, 3])
+def test_forked_processes_give_the_numbers_of_an_inline_run(monkeypatch, tmp_path, workers):
     monkeypatch.setattr(processes, "STARTUP_S", 0.0)  # fork even for tiny samples
+    _with_pids(monkeypatch)
     case, samples = _tiny_fem()
     progress = []
-    forked = studies.run_study("sweep", "fem", case, samples, workers=2, store=tmp_path,
+    forked = studies.run_study("sweep", "fem", case, samples, workers=workers, store=tmp_path,
                                scheduler="processes",
                                on_progress=lambda done, total: progress.append(done))
+    _no_workers_left()
     inline = studies.run_study("sweep", "fem", case, samples, scheduler="inline")
     assert forked.executor == "processes"
-    assert "1 forked process" in forked.executor_reason
+    assert f"{workers - 1} forked process" in forked.executor_reason
     here, there = (int(forked.executor_reason.split("; ")[1].split()[0]),
                    int(forked.executor_reason.split(", ")[-1].split()[0]))
-    assert here + there == len(samples) - 1 and there >= 1  # the worker computed some
+    assert here + there == len(samples) - 1
+    pids = set(forked.column("pid"))
+    assert float(os.getpid()) in pids and len(pids) >= 2  # here and in a forked worker
     assert all(o["ok"] for o in forked.outputs)
     for name in ("force", "sigma_load", "newton_iterations", "force_balance_error"):
         np.testing.assert_array_equal(forked.column(name), inline.column(name))
@@ -74,6 +101,57 @@ def test_a_defect_on_a_forked_worker_ends_the_study(monkeypatch):
     monkeypatch.setattr(study_running, "evaluate_sample", defective_in_a_worker)
     with pytest.raises(TypeError, match="coding error in a worker"):
         studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
+    _no_workers_left()
+
+
+def test_a_defect_here_or_a_killed_worker_ends_the_study_and_leaves_nothing(monkeypatch):
+    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
+    case, samples = _tiny_fem()
+    parent = os.getpid()
+    original = study_running.evaluate_sample
+    calls = {"here": 0}
+
+    def defective_here(*args):
+        if os.getpid() == parent:
+            calls["here"] += 1
+            if calls["here"] == 2:  # the first sample passes: the workers are forked
+                raise TypeError("a coding error here")
+        return original(*args)
+
+    monkeypatch.setattr(study_running, "evaluate_sample", defective_here)
+    with pytest.raises(TypeError, match="coding error here"):
+        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
+    _no_workers_left()
+
+    def killed_in_a_worker(*args):
+        if os.getpid() != parent:
+            os._exit(3)  # as the kernel's OOM killer would end it
+        return original(*args)
+
+    monkeypatch.setattr(study_running, "evaluate_sample", killed_in_a_worker)
+    with pytest.raises(BrokenProcessPool):
+        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
+    _no_workers_left()
+
+
+@pytest.mark.parametrize(("options", "field"), [
+    ({"executor": "processes", "scheduler": "tcp://127.0.0.1:8786"}, "executor"),
+    ({"executor": "dask", "scheduler": "processes"}, "scheduler"),
+    ({"executor": "inline", "scheduler": "processes"}, "scheduler"),
+])
+def test_processes_with_another_executor_or_an_address_is_refused(options, field):
+    case, samples = _tiny_fem()
+    with pytest.raises(InputError) as error:
+        studies.run_study("sweep", "fem", case, samples, **options)
+    assert error.value.field == field
+
+
+def test_without_fork_processes_is_refused_before_anything_runs(monkeypatch, cli, tmp_path):
+    monkeypatch.setattr(processes, "available", lambda: False)
+    code, out, err = cli("study", "sweep", "--vary", "loading.support=0.002,0.010",
+                         "--scheduler", "processes", "--out", str(tmp_path), "--json")
+    assert code == 2 and out == ""
+    assert err.strip().count("\n") == 0 and "--scheduler" in err and "Linux" in err
 
 
 def test_study_cli_with_forked_processes(cli, tmp_path):

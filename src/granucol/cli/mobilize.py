@@ -260,7 +260,7 @@ def mobilize_study_command(
         str | None,
         typer.Option("--scheduler", help="Dask scheduler address, 'inline' or 'processes'."),
     ] = None,
-    workers: Annotated[int | None, typer.Option("--workers", help="LocalCluster workers.")] = None,
+    workers: Annotated[int | None, typer.Option("--workers", help="Computing processes.")] = None,
     measurements: Annotated[
         Path | None,
         typer.Option("--measurements", help="CSV of measured tests to overlay (see docs)."),

@@ -39,7 +39,7 @@ SchedulerOption = Annotated[
                  "(Linux); default: a LocalCluster sized to the machine."),
 ]
 WorkersOption = Annotated[
-    int | None, typer.Option("--workers", help="Workers of the LocalCluster (default: cores).")
+    int | None, typer.Option("--workers", help="Computing processes (default: cores).")
 ]
 FreshOption = Annotated[
     bool, typer.Option("--fresh", help="Ignore finished samples stored in --out (no resume).")

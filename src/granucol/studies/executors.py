@@ -61,7 +61,7 @@ Submit = Callable[[Any], Callable[[int], Any]]  # client -> (index -> its future
 
 @dataclass(frozen=True)
 class Ran:
-    """Where the samples of a call ran (``"inline"`` or ``"dask"``) and why."""
+    """Where the samples of a call ran (``"inline"``, ``"dask"`` or ``"processes"``) and why."""
 
     executor: str
     reason: str

@@ -18,12 +18,16 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import ctypes
 import multiprocessing
 import queue
+import signal
+import sys
 import threading
 import time
 from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 
 from granucol.errors import InputError
 from granucol.studies.executors import Evaluate, Ran, Record, decide, default_workers, run_inline
@@ -33,27 +37,36 @@ from granucol.studies.executors import Evaluate, Ran, Record, decide, default_wo
 #: granucol and a FEM sample are loaded, on 2 shared cores)
 STARTUP_S = 0.1
 
-#: the study's evaluate while its workers run: set before they are forked, so that they
-#: inherit it (a closure cannot be pickled; the workers get only the sample's index)
+#: in a worker: the study's evaluate, handed over at the fork (a closure cannot be pickled;
+#: the workers get only the sample's index)
 _EVALUATE: Evaluate | None = None
 
 
 def available() -> bool:
-    return "fork" in multiprocessing.get_all_start_methods()
+    """Linux with the fork start method (fork is unsafe on macOS)."""
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+def _install(evaluate: Evaluate) -> None:
+    """A worker's start: its evaluate, and its end when this process dies (a forked worker
+    would otherwise wait on its inherited pipes for ever)."""
+    global _EVALUATE
+    _EVALUATE = evaluate
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
 
 
 def _evaluate_forked(i: int):
-    assert _EVALUATE is not None, "a worker forked outside run_processes"
+    assert _EVALUATE is not None, "a worker started outside run_processes"
     return _EVALUATE(i)
 
 
 def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
                   workers: int | None) -> Ran:
-    """The first sample here; the rest here and on ``workers - 1`` forked processes, or
-    inline where forking does not pay (:func:`granucol.studies.executors.decide`)."""
-    if not available():
-        raise InputError("'processes' needs the fork start method (Linux); use the default "
-                         "or an address", field="scheduler")
+    """The first sample here; the rest here and on ``workers - 1`` forked processes (no more
+    than there are samples left), or inline where forking does not pay
+    (:func:`granucol.studies.executors.decide`)."""
+    check_available()
     n = workers or default_workers()
     if n < 2 or len(todo) < 2:
         return run_inline(todo, evaluate, record, "1 worker: inline" if n < 2 else
@@ -67,9 +80,15 @@ def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
                               ("forked process", "forked processes"))
     if not parallel:
         return run_inline(list(rest), evaluate, record, reason)
-    here = _share(rest, evaluate, record, n - 1)
+    here = _share(rest, evaluate, record, min(n - 1, len(rest)))
     return Ran("processes", f"{reason}; {here} computed here, {len(todo) - 1 - here} on the "
                             "workers")
+
+
+def check_available(field: str = "scheduler") -> None:
+    if not available():
+        raise InputError("'processes' needs Linux (the fork start method); use the default "
+                         "or a Dask scheduler address", field=field)
 
 
 def _share(rest: collections.deque, evaluate: Evaluate, record: Record, forks: int) -> int:
@@ -77,10 +96,10 @@ def _share(rest: collections.deque, evaluate: Evaluate, record: Record, forks: i
 
     A feeder thread hands a worker its next sample the moment it returns one (it waits
     without the GIL), so no worker idles while this process computes; results are recorded
-    in this thread only.
+    in this thread only. On any error (a worker's exception, a killed worker, one here,
+    Ctrl-C) nothing more is handed out, the queued samples are cancelled, and the error
+    ends the study once the feeder has stopped.
     """
-    global _EVALUATE
-    _EVALUATE = evaluate
     lock = threading.Lock()
     finished: queue.Queue[tuple[int, Future]] = queue.Queue()
 
@@ -90,8 +109,11 @@ def _share(rest: collections.deque, evaluate: Evaluate, record: Record, forks: i
 
     def feed(pool: ProcessPoolExecutor, running: dict[Future, int]) -> None:
         while True:
-            while len(running) < forks and (i := take()) is not None:
-                running[pool.submit(_evaluate_forked, i)] = i
+            try:
+                while len(running) < forks and (i := take()) is not None:
+                    running[pool.submit(_evaluate_forked, i)] = i
+            except (RuntimeError, BrokenProcessPool):  # shut down after an error
+                pass
             if not running:
                 return
             done, _ = wait(list(running), return_when=FIRST_COMPLETED)
@@ -99,16 +121,14 @@ def _share(rest: collections.deque, evaluate: Evaluate, record: Record, forks: i
                 finished.put((running.pop(future), future))
 
     here = 0
-    try:
-        with ProcessPoolExecutor(max_workers=forks,
-                                 mp_context=multiprocessing.get_context("fork")) as pool:
-            # the workers are forked at the first submit, in this thread, before any other
-            # thread of this function runs
-            running = {pool.submit(_evaluate_forked, i): i
-                       for i in [take()] if i is not None}
-            feeder = threading.Thread(target=feed, args=(pool, running), daemon=True,
-                                      name="granucol-process-feeder")
-            feeder.start()
+    with ProcessPoolExecutor(max_workers=forks, mp_context=multiprocessing.get_context("fork"),
+                             initializer=_install, initargs=(evaluate,)) as pool:
+        # the workers are forked at this first submit, in this thread, before the feeder
+        running = {pool.submit(_evaluate_forked, i): i for i in [take()] if i is not None}
+        feeder = threading.Thread(target=feed, args=(pool, running), daemon=True,
+                                  name="granucol-process-feeder")
+        feeder.start()
+        try:
             while True:
                 while not finished.empty():
                     i, future = finished.get()
@@ -123,8 +143,10 @@ def _share(rest: collections.deque, evaluate: Evaluate, record: Record, forks: i
                         record(i, future.result())
                 else:
                     break
-    finally:
-        with lock:  # after an error nothing more is handed out
-            rest.clear()
-        _EVALUATE = None
+        except BaseException:
+            with lock:  # nothing more is handed out
+                rest.clear()
+            pool.shutdown(wait=True, cancel_futures=True)  # the running samples end first
+            feeder.join()
+            raise
     return here

@@ -51,6 +51,21 @@ def _stored(store: Path, keys: list[str], method: str, samples: Sequence[Sample]
     return results
 
 
+def _check_executor(executor: str, scheduler: str | None) -> None:
+    """An executor granucol knows; ``processes`` alone (no address, no other executor) and
+    where it can run, before any sample is looked at."""
+    if executor not in EXECUTORS:
+        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
+                         field="executor")
+    if "processes" in (executor, scheduler):
+        field = "executor" if executor == "processes" else "scheduler"
+        if scheduler not in (None, "processes") or executor not in ("auto", "processes"):
+            raise InputError(f"'processes' computes here and takes no other executor or "
+                             f"scheduler (executor {executor!r}, scheduler {scheduler!r})",
+                             field=field)
+        processes.check_available(field)
+
+
 def run_study(
     kind: str,
     method: str,
@@ -86,9 +101,7 @@ def run_study(
     is told why.
     """
     check_method(method)  # an unknown method, or one that cannot run here: before any sample
-    if executor not in EXECUTORS:
-        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
-                         field="executor")
+    _check_executor(executor, scheduler)
     base = case.model_dump()
     store_dir = check_store(store)
     keys = [s.key(method, base) for s in samples]
