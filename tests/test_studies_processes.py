@@ -87,51 +87,49 @@ def test_cheap_samples_are_not_worth_a_fork_and_the_reason_says_so():
     assert one.executor == "inline" and one.executor_reason == "1 worker: inline"
 
 
+def _fails_with(monkeypatch, defect, error, match=None):
+    """A tiny FEM study on 2 processes whose evaluate_sample runs ``defect(is_worker)``
+    first ends with ``error`` and leaves no worker, feeder or evaluate behind."""
+    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
+    case, samples = _tiny_fem()
+    parent, original = os.getpid(), study_running.evaluate_sample
+
+    def evaluate(*args):
+        defect(os.getpid() != parent)
+        return original(*args)
+
+    monkeypatch.setattr(study_running, "evaluate_sample", evaluate)
+    with pytest.raises(error, match=match):
+        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
+    _no_workers_left()
+
+
 def test_a_defect_on_a_forked_worker_ends_the_study(monkeypatch):
-    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
-    case, samples = _tiny_fem()
-    parent = os.getpid()
-    original = study_running.evaluate_sample
-
-    def defective_in_a_worker(*args):
-        if os.getpid() != parent:
+    def defect(is_worker):
+        if is_worker:
             raise TypeError("a coding error in a worker")
-        return original(*args)
 
-    monkeypatch.setattr(study_running, "evaluate_sample", defective_in_a_worker)
-    with pytest.raises(TypeError, match="coding error in a worker"):
-        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
-    _no_workers_left()
+    _fails_with(monkeypatch, defect, TypeError, "coding error in a worker")
 
 
-def test_a_defect_here_or_a_killed_worker_ends_the_study_and_leaves_nothing(monkeypatch):
-    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
-    case, samples = _tiny_fem()
-    parent = os.getpid()
-    original = study_running.evaluate_sample
-    calls = {"here": 0}
+def test_a_defect_here_ends_the_study_and_leaves_nothing(monkeypatch):
+    calls = []
 
-    def defective_here(*args):
-        if os.getpid() == parent:
-            calls["here"] += 1
-            if calls["here"] == 2:  # the first sample passes: the workers are forked
+    def defect(is_worker):
+        if not is_worker:
+            calls.append(1)
+            if len(calls) == 2:  # the first sample passes: the workers are forked
                 raise TypeError("a coding error here")
-        return original(*args)
 
-    monkeypatch.setattr(study_running, "evaluate_sample", defective_here)
-    with pytest.raises(TypeError, match="coding error here"):
-        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
-    _no_workers_left()
+    _fails_with(monkeypatch, defect, TypeError, "coding error here")
 
-    def killed_in_a_worker(*args):
-        if os.getpid() != parent:
+
+def test_a_killed_worker_ends_the_study_and_leaves_nothing(monkeypatch):
+    def defect(is_worker):
+        if is_worker:
             os._exit(3)  # as the kernel's OOM killer would end it
-        return original(*args)
 
-    monkeypatch.setattr(study_running, "evaluate_sample", killed_in_a_worker)
-    with pytest.raises(BrokenProcessPool):
-        studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="processes")
-    _no_workers_left()
+    _fails_with(monkeypatch, defect, BrokenProcessPool)
 
 
 @pytest.mark.parametrize(("options", "field"), [
