@@ -9,9 +9,9 @@ they need no import and no warm-up, and each holds one sample at a time while th
 computes the others from the same queue. Results are recorded here, as they come, so a
 store and a progress bar behave as inline.
 
-Why beside Dask: Dask's import in this process (about 0.5 s of Python, which takes the GIL
-from the sample computed meanwhile) and a worker's start cost about 0.9 s, which short
-samples do not repay (docs/studies.md). The default stays the Dask LocalCluster.
+Why beside Dask: Dask's import in this process (0.51 s of Python, which takes the GIL from
+the sample computed meanwhile) and a worker's start cost the default 0.9 s of a 2.7 s study
+of short samples (docs/studies.md). The default stays the Dask LocalCluster.
 """
 
 from __future__ import annotations
