@@ -79,6 +79,15 @@ def run_inline(todo: Sequence[int], evaluate: Evaluate, record: Record,
     return Ran("inline", reason)
 
 
+def too_few(n: int, todo: Sequence[int]) -> str | None:
+    """Why ``n`` processes cannot share ``todo`` (one process, or one sample), or None."""
+    if n < 2:
+        return "1 worker: inline"
+    if len(todo) < 2:
+        return f"{len(todo)} sample{'s' if len(todo) != 1 else ''} to compute: inline"
+    return None
+
+
 def decide(first_s: float, remaining: int, processes: int, startup_s: float = STARTUP_S,
            starting: str = "a cluster takes to start",
            helpers: tuple[str, str] = ("Dask worker", "Dask workers")) -> tuple[bool, str]:
@@ -101,11 +110,14 @@ def decide(first_s: float, remaining: int, processes: int, startup_s: float = ST
                   f"{processes - 1} {helpers[processes > 2]}")
 
 
+def fork_available() -> bool:
+    """Linux with the fork start method (fork is unsafe on macOS)."""
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
 def _start_method() -> str | None:
     """``fork`` where it is safe and available (Linux), else Dask's default."""
-    if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods():
-        return "fork"
-    return None
+    return "fork" if fork_available() else None
 
 
 class _Forks:
@@ -198,10 +210,8 @@ def run_auto(todo: Sequence[int], evaluate: Evaluate, submit: Submit, record: Re
     """The first sample inline; the rest inline when a cluster does not pay (:func:`decide`),
     else here and on ``workers - 1`` Dask workers from one queue (:class:`SharedQueue`)."""
     n = workers or default_workers()
-    if n < 2 or len(todo) < 2:
-        return run_inline(todo, evaluate, record, "1 worker: inline" if n < 2 else
-                          f"{len(todo)} sample{'s' if len(todo) != 1 else ''} to compute: "
-                          "inline")
+    if (few := too_few(n, todo)) is not None:
+        return run_inline(todo, evaluate, record, few)
     importer = threading.Timer(SPECULATIVE_IMPORT_S, _import_dask)
     importer.daemon = True
     importer.start()

@@ -22,7 +22,6 @@ import ctypes
 import multiprocessing
 import queue
 import signal
-import sys
 import threading
 import time
 from collections.abc import Sequence
@@ -30,7 +29,16 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 
 from granucol.errors import InputError
-from granucol.studies.executors import Evaluate, Ran, Record, decide, default_workers, run_inline
+from granucol.studies.executors import (
+    Evaluate,
+    Ran,
+    Record,
+    decide,
+    default_workers,
+    fork_available,
+    run_inline,
+    too_few,
+)
 
 #: what forking the workers costs, in seconds of one process, with a margin (measured: a
 #: pool of one forked worker, its first trivial result and its shutdown, 7-12 ms after
@@ -43,8 +51,7 @@ _EVALUATE: Evaluate | None = None
 
 
 def available() -> bool:
-    """Linux with the fork start method (fork is unsafe on macOS)."""
-    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+    return fork_available()
 
 
 def _install(evaluate: Evaluate) -> None:
@@ -68,10 +75,8 @@ def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
     (:func:`granucol.studies.executors.decide`)."""
     check_available()
     n = workers or default_workers()
-    if n < 2 or len(todo) < 2:
-        return run_inline(todo, evaluate, record, "1 worker: inline" if n < 2 else
-                          f"{len(todo)} sample{'s' if len(todo) != 1 else ''} to compute: "
-                          "inline")
+    if (few := too_few(n, todo)) is not None:
+        return run_inline(todo, evaluate, record, few)
     start = time.perf_counter()
     record(todo[0], evaluate(todo[0]))
     rest = collections.deque(todo[1:])
