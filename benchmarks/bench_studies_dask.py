@@ -3,20 +3,21 @@
     python benchmarks/bench_studies_dask.py [--model elastic] [--nr 30 --nz 25] [--repeat 3]
                                             [--ceiling]
 
-Measures; asserts nothing. ``processes`` (``--scheduler processes``: this process and
-forked processes, no Dask) is timed as well. The parallel run is the default executor
-(``auto``) with
-``--workers 2``: the first sample inline and timed, then, when a cluster pays, this
-process and one forked Dask worker take the remaining samples from one queue (two
-computing processes in all); each run starts its own cluster, so the start-up is in its
-time, as a command pays it. Runs alternate (inline, auto[, ceiling], inline, ...) after
-one warm-up sample, and medians are compared: the machine may be shared and noisy.
-``--ceiling`` also times the samples on as many warm processes as workers, forked from
-this one after the warm-up and taking the samples from one shared counter (no Dask, no
-import, no start-up): the speed-up this machine allows at the moment with this order of the
-samples (below 2 when other programs or a shared cache slow two processes), against which
-``auto`` is judged. Until issue 16's fourth stop the ceiling split the samples alternately
-between two fresh processes, an uneven split that came out below ``auto``.
+Measures; asserts nothing. The parallel runs, each with ``--workers 2``: the default
+executor (``auto``; on Linux this process and one process forked from it, without Dask:
+``granucol.studies.processes``), and ``--scheduler distributed`` (this process and one
+forked Dask worker of a LocalCluster, the default until issue 16's fifth stop and still
+where fork is not available). Both run the first sample inline and time it, then, when
+the work left pays, take the remaining samples from one queue with this process (two
+computing processes in all); each run starts its own workers, so the start-up is in its
+time, as a command pays it. Runs alternate (inline, auto, distributed[, ceiling], inline,
+...) after one warm-up sample, and medians are compared: the machine may be shared and
+noisy. ``--ceiling`` also times the samples on as many warm processes as workers, forked
+from this one after the warm-up and taking the samples from one shared counter (no Dask,
+no import, no start-up): the speed-up this machine allows at the moment with this order of
+the samples (below 2 when other programs or a shared cache slow two processes). Until
+issue 16's fourth stop the ceiling split the samples alternately between two fresh
+processes, an uneven split that came out below the executor.
 ``--timeline`` prints when each sample finished.
 """
 
@@ -83,10 +84,11 @@ def main() -> None:
     samples = studies.sweep_samples(grid)
     mobilization.fem_mobilization(case)  # warm-up: first-call costs are no one's
     label = f"{len(samples)} FEM samples ({args.model}, {args.nr} x {args.nz})"
-    times: dict[str, list[float]] = {"inline": [], "auto": [], "processes": [], "ceiling": []}
+    modes = ("inline", "auto", "distributed")
+    times: dict[str, list[float]] = {mode: [] for mode in (*modes, "ceiling")}
     forces = {}
     for _ in range(args.repeat):
-        for mode in ("inline", "auto", "processes"):
+        for mode in modes:
             stamps: list[float] = []
             start = time.perf_counter()
             result = studies.run_study(
@@ -96,7 +98,7 @@ def main() -> None:
             times[mode].append(time.perf_counter() - start)
             forces[mode] = result.column("force")
             ok = sum(1 for o in result.outputs if o.get("ok"))
-            print(f"{label}, {mode:>9}: {times[mode][-1]:.1f} s ({ok} ok; executor "
+            print(f"{label}, {mode:>11}: {times[mode][-1]:.1f} s ({ok} ok; executor "
                   f"{result.executor}: {result.executor_reason})", flush=True)
             if args.timeline:
                 print("  finished at " + " ".join(f"{t - start:.1f}" for t in stamps[1:]))
@@ -104,13 +106,15 @@ def main() -> None:
             times["ceiling"].append(_ceiling(case, samples, args.workers))
             print(f"{label}, ceiling: {times['ceiling'][-1]:.1f} s ({args.workers} warm "
                   "processes from one queue, no start-up)", flush=True)
-    same = all(np.array_equal(forces["inline"], forces[m], equal_nan=True)
-               for m in ("auto", "processes"))
+    same = all(np.array_equal(forces["inline"], forces[m], equal_nan=True) for m in modes)
     inline, auto = statistics.median(times["inline"]), statistics.median(times["auto"])
-    forked = statistics.median(times["processes"])
-    print(f"median of {args.repeat}: inline {inline:.1f} s, {args.workers} workers {auto:.1f} s "
-          f"(start-up included): speed-up {inline / auto:.2f}; --scheduler processes "
-          f"{forked:.1f} s: {inline / forked:.2f} (identical forces: {same})")
+    dask = statistics.median(times["distributed"])
+    pairs = ", ".join(f"{i / a:.2f}" for i, a in zip(times["inline"], times["auto"],
+                                                        strict=True))
+    print(f"median of {args.repeat}: inline {inline:.1f} s, {args.workers} workers "
+          f"(default) {auto:.1f} s (start-up included): speed-up {inline / auto:.2f} "
+          f"(pairs {pairs}); --scheduler distributed {dask:.1f} s: {inline / dask:.2f} "
+          f"(identical forces: {same})")
     if args.ceiling:
         ceiling = statistics.median(times["ceiling"])
         print(f"ceiling: {args.workers} warm processes {ceiling:.1f} s: at most "

@@ -303,7 +303,7 @@ def test_auto_executor_hands_the_rest_to_a_cluster_and_gives_the_inline_numbers(
     samples = studies.sweep_samples({"column.length": list(np.linspace(60.0, 240.0, 16))})
     warnings = []
     auto = studies.run_study("sweep", "slow", case, samples, workers=2,
-                             on_warning=warnings.append)
+                             scheduler="distributed", on_warning=warnings.append)
     assert auto.executor == "dask" and warnings == []
     assert "this process and 1 Dask worker" in auto.executor_reason
     inline = studies.run_study("sweep", "janssen", case, samples, scheduler="inline")

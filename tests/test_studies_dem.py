@@ -2,6 +2,7 @@
 
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -83,6 +84,24 @@ def test_montecarlo_over_packings_on_dask(lammps):
     ds = result.to_dataset()
     assert ds["force"].attrs["units"] == "N" and ds["sigma_load"].attrs["units"] == "MPa"
     assert ds["height"].attrs["units"] == "mm"
+
+
+@pytest.mark.slow  # about 6 s: three pushes of ~50 grains, one of them on a forked process
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked processes")
+def test_the_default_executor_forks_a_process_that_runs_lammps_again(lammps, monkeypatch):
+    """This process has initialized LAMMPS and its MPI when the worker is forked from it;
+    the fork computes its packings and gives the inline numbers."""
+    from granucol.studies import processes
+
+    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
+    case = load_case("alumina-pmma", TINY)
+    samples = studies.montecarlo_samples(case, 3, 11, seed_key="dem.seed")
+    forked = studies.run_study("montecarlo", "dem", case, samples, workers=2)
+    assert forked.executor == "processes" and "1 on the workers" in forked.executor_reason
+    inline = studies.run_study("montecarlo", "dem", case, samples, scheduler="inline")
+    assert all(o["ok"] for o in forked.outputs), forked.outputs
+    np.testing.assert_array_equal(forked.column("force"), inline.column("force"))
+    assert np.all(forked.column("force") > forked.column("weight"))  # friction holds some
 
 
 @pytest.mark.slow  # about 80 s here: four pushes of 50-80 grains

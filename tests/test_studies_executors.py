@@ -93,7 +93,7 @@ def test_this_process_and_the_workers_share_one_queue(monkeypatch):
     case = load_case()
     samples = studies.sweep_samples({"column.length": list(np.linspace(60.0, 240.0, 12))})
     seen = []
-    auto = studies.run_study("sweep", "slow", case, samples, workers=3,
+    auto = studies.run_study("sweep", "slow", case, samples, workers=3, scheduler="distributed",
                              on_progress=lambda done, total: seen.append(done))
     assert auto.executor == "dask" and "2 Dask workers" in auto.executor_reason
     words = auto.executor_reason.rsplit("; ", 1)[1].split()  # "N computed here, M on ..."
@@ -112,7 +112,7 @@ def test_a_cluster_that_cannot_start_leaves_the_study_inline_with_a_warning(monk
     samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0]})
     warnings = []
     result = studies.run_study("sweep", "janssen", case, samples, workers=2,
-                               on_warning=warnings.append)
+                               scheduler="distributed", on_warning=warnings.append)
     assert result.executor == "inline" and "did not start" in result.executor_reason
     assert len(warnings) == 1 and "no sockets here" in warnings[0]
     inline = studies.run_study("sweep", "janssen", case, samples, scheduler="inline")
@@ -134,7 +134,8 @@ def test_a_defect_on_a_worker_ends_the_study(monkeypatch):
     monkeypatch.setitem(studies.METHODS, "broken", broken)
     samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0, 300.0]})
     with pytest.raises(RuntimeError, match="a defect"):
-        studies.run_study("sweep", "broken", load_case(), samples, workers=2)
+        studies.run_study("sweep", "broken", load_case(), samples, workers=2,
+                          scheduler="distributed")
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked Dask workers")
@@ -143,7 +144,7 @@ def test_a_tiny_fem_study_gives_the_same_numbers_here_and_on_a_dask_worker(monke
     case = load_case().with_overrides({"material.model": "elastic", "mesh.nr": 4,
                                        "mesh.nz": 8})
     samples = studies.sweep_samples({"column.length": [60.0, 90.0, 120.0, 150.0]})
-    auto = studies.run_study("sweep", "fem", case, samples, workers=2)
+    auto = studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="distributed")
     assert auto.executor == "dask" and "1 Dask worker" in auto.executor_reason
     inline = studies.run_study("sweep", "fem", case, samples, scheduler="inline")
     assert all(o["ok"] for o in inline.outputs)

@@ -162,3 +162,52 @@ def test_study_cli_with_forked_processes(cli, tmp_path):
     assert data["executor"] == "inline" and "forking" in data["executor_reason"]
     forces = [r["sigma_load"] for r in data["results"]]
     assert forces == pytest.approx([0.2 * forces[2], 0.6 * forces[2], forces[2]], rel=1e-12)
+
+
+def test_the_default_is_the_forked_processes_and_a_localcluster_where_fork_is_missing(
+        monkeypatch):
+    """``auto`` with no scheduler: forked processes where fork is available; without fork
+    (macOS, Windows) the Dask LocalCluster, as ``--scheduler distributed`` everywhere."""
+    from granucol.studies import executors
+
+    case, samples = _tiny_fem()
+    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
+    monkeypatch.setattr(executors, "STARTUP_S", 0.0)
+    _with_pids(monkeypatch)
+    default = studies.run_study("sweep", "fem", case, samples, workers=2)
+    _no_workers_left()
+    assert default.executor == "processes" and "1 forked process" in default.executor_reason
+    assert len(set(default.column("pid"))) == 2  # this process and one fork computed samples
+    chosen = []
+    monkeypatch.setattr(executors, "run_auto",
+                        lambda *args, **kw: chosen.append(kw) or executors.Ran("dask", "x"))
+    studies.run_study("sweep", "fem", case, samples, workers=2, scheduler="distributed")
+    monkeypatch.setattr(processes, "available", lambda: False)
+    no_fork = studies.run_study("sweep", "fem", case, samples, workers=2)
+    assert len(chosen) == 2 and no_fork.executor == "dask"
+
+
+@pytest.mark.parametrize("executor", ["inline", "dask", "processes"])
+def test_distributed_takes_no_other_executor(executor):
+    case, samples = _tiny_fem()
+    with pytest.raises(InputError) as error:
+        studies.run_study("sweep", "fem", case, samples, scheduler="distributed",
+                          executor=executor)
+    assert error.value.field == "executor"
+
+
+def test_a_study_progress_bar_runs_no_thread_that_could_hold_a_lock_at_a_fork(monkeypatch):
+    """rich's refresh thread writes to stderr under its locks; forked at that moment, a
+    worker would keep them held for good. A study's bar is redrawn at its updates instead."""
+    import sys
+
+    from granucol.cli.common import progress
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    before = set(threading.enumerate())
+    with progress(disable=False, forks=True) as bar:
+        task = bar.add_task("study", total=2)
+        bar.update(task, completed=1, refresh=True)
+        assert set(threading.enumerate()) == before
+    with progress(disable=False) as bar:  # an FEM run's bar keeps refreshing on its own
+        assert len(set(threading.enumerate()) - before) == 1

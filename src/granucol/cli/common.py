@@ -201,11 +201,14 @@ def console():
     return Console(stderr=False, highlight=False, soft_wrap=True, markup=False)
 
 
-def progress(disable: bool, load: bool = False):
+def progress(disable: bool, load: bool = False, forks: bool = False):
     """A rich progress bar on stderr (disabled for --json).
 
     ``load``: the task counts percent of the load (an FEM run, total 100), shown
-    as "load 17 %" rather than a count that reads like steps.
+    as "load 17 %" rather than a count that reads like steps. ``forks``: this process
+    forks workers while the bar is shown (a study), so the bar has no refresh thread, which
+    could hold rich's or stderr's lock at a fork and leave it held in the child for good;
+    it is redrawn at each update instead (``update(..., refresh=True)``).
     """
     from rich.console import Console
     from rich.progress import (
@@ -227,4 +230,5 @@ def progress(disable: bool, load: bool = False):
         console=Console(stderr=True),
         disable=disable,
         transient=True,
+        auto_refresh=not forks,
     )

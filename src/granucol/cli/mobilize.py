@@ -258,7 +258,8 @@ def mobilize_study_command(
     method: Annotated[str, typer.Option("--method", help="fem | janssen")] = "fem",
     scheduler: Annotated[
         str | None,
-        typer.Option("--scheduler", help="Dask scheduler address, 'inline' or 'processes'."),
+        typer.Option("--scheduler", help="Dask scheduler address, 'inline', 'processes' "
+                     "or 'distributed' (see granucol study --help)."),
     ] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="Computing processes.")] = None,
     measurements: Annotated[
@@ -291,13 +292,14 @@ def mobilize_study_command(
             if measurements is not None else None)
     samples = studies.sweep_samples(grid, seed=c.uncertainty.seed)
     with hold_folder(folder):  # a second run into this folder exits 2 naming this one
-        with progress(disable=as_json) as bar, option_names():
+        with progress(disable=as_json, forks=True) as bar, option_names():
             task = bar.add_task(f"mobilization study ({method})", total=len(samples))
             result = studies.run_study(
                 "sweep", method, c, samples, store=folder / f"samples-mobilize-{method}",
                 scheduler=scheduler, workers=workers, seed=c.uncertainty.seed,
                 extra={"vary": grid}, fresh=fresh, on_warning=warn,
-                on_progress=lambda done, total: bar.update(task, completed=done))
+                on_progress=lambda done, total: bar.update(task, completed=done,
+                                                           refresh=True))
         _finish_mobilize_study(c, method, grid, result, data, folder, as_json)
 
 

@@ -1,4 +1,4 @@
-"""``granucol study sweep|montecarlo|sobol``: studies on Dask."""
+"""``granucol study sweep|montecarlo|sobol``: studies here, on forked processes or on Dask."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ from granucol.cli.common import (
 )
 from granucol.errors import InputError
 
-study_app = typer.Typer(help="Sweeps, Monte Carlo and Sobol' sensitivity on Dask.",
+study_app = typer.Typer(help="Sweeps, Monte Carlo and Sobol' sensitivity, in parallel.",
                         no_args_is_help=True)
 app.add_typer(study_app, name="study")
 
@@ -34,9 +34,11 @@ MethodOption = Annotated[
 ]
 SchedulerOption = Annotated[
     str | None,
-    typer.Option("--scheduler", help="Address of a Dask scheduler; 'inline' runs in-process "
-                 "without Dask; 'processes' here and on forked processes, without Dask "
-                 "(Linux); default: a LocalCluster sized to the machine."),
+    typer.Option("--scheduler", help="Address of a Dask scheduler; 'inline' runs in-process; "
+                 "'processes' here and on forked processes, without Dask (Linux); "
+                 "'distributed' here and on the workers of a Dask LocalCluster; default: "
+                 "'processes' on Linux, else 'distributed', inline when the samples are "
+                 "too cheap to share."),
 ]
 WorkersOption = Annotated[
     int | None, typer.Option("--workers", help="Computing processes (default: cores).")
@@ -89,12 +91,12 @@ def check_folder(folder: Path) -> Path:
 def _execute(kind, method, case, samples, folder, scheduler, workers, fresh, as_json, seed,
              extra=None):
     store = folder / f"samples-{kind}-{method}"
-    with progress(disable=as_json) as bar, option_names():
+    with progress(disable=as_json, forks=True) as bar, option_names():
         task = bar.add_task(f"{kind} ({method})", total=len(samples))
         result = studies.run_study(
             kind, method, case, samples, store=store, scheduler=scheduler, workers=workers,
             seed=seed, extra=extra, fresh=fresh, on_warning=warn,
-            on_progress=lambda done, total: bar.update(task, completed=done),
+            on_progress=lambda done, total: bar.update(task, completed=done, refresh=True),
         )
     return result
 

@@ -1,11 +1,13 @@
-"""Studies at scale: sweeps, Monte Carlo and Sobol sensitivity, inline or on Dask.
+"""Studies at scale: sweeps, Monte Carlo and Sobol sensitivity, inline, on forked processes
+or on Dask.
 
 Any analysis is a :class:`StudyMethod` ``Case -> outputs`` registered in
 :data:`METHODS`, which declares its outputs with their units; a study is a list of
 samples, each a set of dotted-key overrides of one base case with a recorded seed. Each
 sample is evaluated by the pure, top-level function :func:`evaluate_sample`, so results
-are reproducible and the same study runs inline, on an in-process ``LocalCluster`` sized
-to the machine, or on any Dask cluster given by its scheduler address. With a ``store``
+are reproducible and the same study runs inline, on processes forked from this one (the
+default on Linux), on an in-process ``LocalCluster`` sized to the machine, or on any Dask
+cluster given by its scheduler address. With a ``store``
 folder every finished sample is written atomically under a key hashed from its inputs,
 and a rerun of an interrupted study skips the samples already there. The key includes
 the granucol version, so a new version never reuses numbers of an older one; a damaged
@@ -13,7 +15,8 @@ record is recomputed with a warning.
 
 Modules: :mod:`~granucol.studies.methods` (the registry), :mod:`~granucol.studies.samples`
 (samples, seeds, sweeps), :mod:`~granucol.studies.designs` (Monte Carlo, Sobol'),
-:mod:`~granucol.studies.running` and :mod:`~granucol.studies.executors` (inline, Dask),
+:mod:`~granucol.studies.running`, :mod:`~granucol.studies.executors` (inline, Dask) and
+:mod:`~granucol.studies.processes` (forked processes),
 :mod:`~granucol.studies.store`, :mod:`~granucol.studies.results` (rows, dataset, CSV),
 :mod:`~granucol.studies.statistics`. Importing the package imports neither scipy.stats,
 SALib, xarray nor Dask.

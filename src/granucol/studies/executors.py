@@ -1,7 +1,9 @@
 """Where a study's samples run: inline, on Dask, or here and on Dask workers together.
 
-``auto`` (the default without a scheduler address) runs the first sample inline and
-times it, importing Dask meanwhile on the idle cores when that sample takes a while. With
+:func:`run_auto` (the default where processes cannot be forked, and ``--scheduler
+distributed``; on Linux the default is :mod:`granucol.studies.processes`) runs the first
+sample inline and times it, importing Dask meanwhile on the idle cores when that sample
+takes a while. With
 ``workers`` computing processes (default: the cores), :func:`decide` estimates the work
 left per process; when it is below :data:`STARTUP_S`, what a cluster costs to start, the
 study stays inline and says so. Otherwise a ``LocalCluster`` of ``workers - 1`` worker

@@ -1,7 +1,7 @@
-"""This process and forked worker processes from one queue, without Dask (``--scheduler
-processes``; Linux, where processes can be forked).
+"""This process and forked worker processes from one queue, without Dask: the default
+(``auto``) on Linux, where processes can be forked, and ``--scheduler processes``.
 
-The first sample runs here and is timed, as with ``auto``; it also loads the method's
+The first sample runs here and is timed; it also loads the method's
 compiled kernels, which the workers then inherit. When the work left per process exceeds
 :data:`STARTUP_S` (what forking the workers costs), ``workers - 1`` processes are forked from
 this one (a :class:`concurrent.futures.ProcessPoolExecutor` with the ``fork`` start method):
@@ -9,9 +9,10 @@ they need no import and no warm-up, and each holds one sample at a time while th
 computes the others from the same queue. Results are recorded here, as they come, so a
 store and a progress bar behave as inline.
 
-Why beside Dask: Dask's import in this process (0.51 s of Python, which takes the GIL from
-the sample computed meanwhile) and a worker's start cost the default 0.9 s of a 2.7 s study
-of short samples (docs/studies.md). The default stays the Dask LocalCluster.
+Why not Dask here: Dask's import in this process (0.51 s of Python, which takes the GIL from
+the sample computed meanwhile) and a worker's start cost a LocalCluster 0.9 s of a 2.7 s
+study of short samples (docs/studies.md). The LocalCluster (:mod:`granucol.studies.executors`)
+remains where fork is not available and with ``--scheduler distributed``.
 """
 
 from __future__ import annotations
@@ -92,8 +93,8 @@ def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
 
 def check_available(field: str = "scheduler") -> None:
     if not available():
-        raise InputError("'processes' needs Linux (the fork start method); use the default "
-                         "or a Dask scheduler address", field=field)
+        raise InputError("'processes' needs Linux (the fork start method); use the default, "
+                         "'distributed' or a Dask scheduler address", field=field)
 
 
 def _share(rest: collections.deque, evaluate: Evaluate, record: Record, forks: int) -> int:

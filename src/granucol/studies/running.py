@@ -1,4 +1,5 @@
-"""Running a study: every sample evaluated once, resumed from the store, inline or on Dask."""
+"""Running a study: every sample evaluated once, resumed from the store, inline, on forked
+processes or on Dask."""
 
 from __future__ import annotations
 
@@ -15,6 +16,8 @@ from granucol.studies.samples import Sample
 from granucol.studies.store import check_store, read_record, write_record
 
 EXECUTORS = ("auto", "inline", "dask", "processes")
+#: ``scheduler`` values that name a way of computing here, not a Dask address
+LOCAL_SCHEDULERS = ("inline", "processes", "distributed")
 
 
 def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str, Any],
@@ -52,11 +55,14 @@ def _stored(store: Path, keys: list[str], method: str, samples: Sequence[Sample]
 
 
 def _check_executor(executor: str, scheduler: str | None) -> None:
-    """An executor granucol knows; ``processes`` alone (no address, no other executor) and
-    where it can run, before any sample is looked at."""
+    """An executor granucol knows; ``processes`` and ``distributed`` alone (no address, no
+    other executor); ``processes`` only where it can run; before any sample is looked at."""
     if executor not in EXECUTORS:
         raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
                          field="executor")
+    if scheduler == "distributed" and executor != "auto":
+        raise InputError(f"'distributed' chooses the executor itself and takes no other "
+                         f"(executor {executor!r})", field="executor")
     if "processes" in (executor, scheduler):
         field = "executor" if executor == "processes" else "scheduler"
         if scheduler not in (None, "processes") or executor not in ("auto", "processes"):
@@ -85,15 +91,17 @@ def run_study(
 ) -> StudyResult:
     """Evaluate every sample, resuming from ``store`` and computing only what is missing.
 
-    ``scheduler``: None -> this process and, when it pays, ``workers - 1`` worker
-    processes of an in-process LocalCluster, ``workers`` computing processes in all
-    (default: the machine's cores; ``executor="dask"``: ``workers`` Dask workers and this
-    process only coordinates); ``"inline"`` ->
-    sequentially in this process; ``"processes"`` -> this process and ``workers - 1``
-    processes forked from it, without Dask (:mod:`granucol.studies.processes`); otherwise
-    the address of an existing Dask scheduler. ``executor`` (with no address): ``"auto"``
-    decides as described in :mod:`granucol.studies.executors`, ``"inline"``, ``"dask"`` or
-    ``"processes"`` force one; the result's
+    ``scheduler``: None (``executor="auto"``) -> the first sample here, timed; then, when
+    the work left pays for more processes (:func:`granucol.studies.executors.decide`), this
+    process and ``workers - 1`` others from one queue (default: the machine's cores): on
+    Linux processes forked from this one, without Dask (:mod:`granucol.studies.processes`),
+    elsewhere the workers of an in-process Dask LocalCluster; ``"distributed"`` -> the same
+    with the LocalCluster on Linux too; ``"processes"`` -> the forked processes, and an
+    error where they cannot run; ``"inline"`` -> sequentially in this process; otherwise
+    the address of an existing Dask scheduler, which computes every sample. ``executor``
+    (with no address): ``"auto"`` as above, ``"inline"``, ``"processes"`` or ``"dask"`` (a
+    LocalCluster of ``workers`` processes computes every sample, this process only
+    coordinates) force one; the result's
     ``executor`` says where the samples ran and ``executor_reason`` why; ``on_note`` is
     told the same in one line (for stderr). ``fresh``: ignore the stored samples and
     recompute (and overwrite) every one. A stored record that cannot be read back as this
@@ -133,9 +141,10 @@ def run_study(
         ran = executors.Ran("inline", "every sample was stored: nothing to compute")
     elif scheduler == "inline" or executor == "inline":
         ran = executors.run_inline(todo, evaluate, record, "inline requested")
-    elif scheduler == "processes" or executor == "processes":
+    elif (scheduler == "processes" or executor == "processes"
+          or (scheduler is None and executor == "auto" and processes.available())):
         ran = processes.run_processes(todo, evaluate, record, workers)
-    elif scheduler is not None or executor == "dask":
+    elif executor == "dask" or scheduler not in (None, "distributed"):
         ran = executors.run_dask(todo, submit, record, scheduler, workers)
     else:
         ran = executors.run_auto(todo, evaluate, submit, record, workers, on_warning=on_warning)
