@@ -16,8 +16,6 @@ from granucol.studies.samples import Sample
 from granucol.studies.store import check_store, read_record, write_record
 
 EXECUTORS = ("auto", "inline", "dask", "processes")
-#: ``scheduler`` values that name a way of computing here, not a Dask address
-LOCAL_SCHEDULERS = ("inline", "processes", "distributed")
 
 
 def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str, Any],
