@@ -175,3 +175,11 @@ def test_the_fem_mobilization_path_imports_no_optimizer_and_no_sparse_linalg():
         ("scipy.optimize", "scipy.sparse.linalg", "scipy.stats"))
     assert imported == []
     assert out.strip() == "band"
+
+
+def test_the_study_registry_and_the_dem_package_import_no_kd_tree():
+    """Every study command reads the registry, which names the DEM's outputs: scipy.spatial
+    (0.26 s) loads only when grains are measured, not for a Janssen or FEM study."""
+    imported, _ = _imported("import granucol.studies.methods\nimport granucol.dem",
+                            ("scipy.spatial", "lammps"))
+    assert imported == []

@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from granucol.dem.bodies import DISC, GRAIN, PLATE, column_atoms
 from granucol.dem.engine import GRAVITY, MM, Session, write_data_file
@@ -362,6 +361,8 @@ class Column:
         grains = types == GRAIN
         worst = 0.0
         if len(x) > 1:
+            from scipy.spatial import cKDTree  # 0.26 s to import: only where grains are
+
             tree = cKDTree(x)
             pairs = tree.query_pairs(2.0 * r.max(), output_type="ndarray")
             if len(pairs):
