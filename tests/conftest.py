@@ -34,3 +34,16 @@ def cli_json(cli):
         return json.loads(out)
 
     return invoke
+
+
+@pytest.fixture
+def share_every_sample(monkeypatch):
+    """Studies hand samples to other processes however short they are: no start-up in the
+    rule, no shortest sample, no second warm-up sample timed (tests of the sharing itself,
+    with samples of milliseconds)."""
+    from granucol.studies import executors, processes
+
+    for module in (executors, processes):
+        monkeypatch.setattr(module, "STARTUP_S", 0.0)
+    monkeypatch.setattr(executors, "MIN_SAMPLE_S", 0.0)
+    monkeypatch.setattr(executors, "WARM_CHECK_S", 0.0)

@@ -88,12 +88,10 @@ def test_montecarlo_over_packings_on_dask(lammps):
 
 @pytest.mark.slow  # about 6 s: three pushes of ~50 grains, one of them on a forked process
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked processes")
-def test_the_default_executor_forks_a_process_that_runs_lammps_again(lammps, monkeypatch):
+def test_the_default_executor_forks_a_process_that_runs_lammps_again(lammps,
+                                                                      share_every_sample):
     """This process has initialized LAMMPS and its MPI when the worker is forked from it;
     the fork computes its packings and gives the inline numbers."""
-    from granucol.studies import processes
-
-    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
     case = load_case("alumina-pmma", TINY)
     samples = studies.montecarlo_samples(case, 3, 11, seed_key="dem.seed")
     forked = studies.run_study("montecarlo", "dem", case, samples, workers=2)

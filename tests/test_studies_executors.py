@@ -21,8 +21,8 @@ def test_a_cluster_pays_only_when_the_work_per_process_exceeds_its_start_up():
     assert parallel and "7.5 s per process on 2" in reason and "1 Dask worker" in reason
     # the same work on 4 processes: 3 workers beside this one
     assert "3 Dask workers" in executors.decide(1.0, 15, 4)[1]
-    # microseconds per sample: inline, and the reason says what was compared
-    parallel, reason = executors.decide(1e-4, 15, 2)
+    # 10 ms per sample, 15 of them: inline, and the reason says what was compared
+    parallel, reason = executors.decide(1e-2, 15, 2)
     assert not parallel and "less than" in reason and reason.endswith("inline")
     # the boundary: the work per process equal to the start-up pays, a little less does not
     assert executors.decide(start, 2, 2)[0]
@@ -38,7 +38,7 @@ def test_cheap_samples_stay_inline_and_the_result_and_note_say_why(tmp_path):
     notes = []
     result = studies.run_study("sweep", "janssen", case, samples, workers=2, store=tmp_path,
                                on_note=notes.append)
-    assert result.executor == "inline" and "less than" in result.executor_reason
+    assert result.executor == "inline" and "shorter than" in result.executor_reason
     assert notes == [f"executor inline: {result.executor_reason}"]
     stored = studies.run_study("sweep", "janssen", case, samples, workers=2, store=tmp_path)
     assert stored.executor == "inline" and "stored" in stored.executor_reason
@@ -85,10 +85,9 @@ def _slow_fourier_bessel(case):
     return studies.METHODS["fourier-bessel"](case)
 
 
-def test_this_process_and_the_workers_share_one_queue(monkeypatch):
+def test_this_process_and_the_workers_share_one_queue(monkeypatch, share_every_sample):
     clients = []
     monkeypatch.setattr(executors, "dask_client", _fake_cluster(clients))
-    monkeypatch.setattr(executors, "STARTUP_S", 0.0)  # any work pays for the cluster
     monkeypatch.setitem(studies.METHODS, "slow", _slow_fourier_bessel)
     case = load_case()
     samples = studies.sweep_samples({"column.length": list(np.linspace(60.0, 240.0, 12))})
@@ -105,9 +104,9 @@ def test_this_process_and_the_workers_share_one_queue(monkeypatch):
     np.testing.assert_array_equal(auto.column("force"), inline.column("force"))
 
 
-def test_a_cluster_that_cannot_start_leaves_the_study_inline_with_a_warning(monkeypatch):
+def test_a_cluster_that_cannot_start_leaves_the_study_inline_with_a_warning(monkeypatch,
+                                                                             share_every_sample):
     monkeypatch.setattr(executors, "dask_client", _fake_cluster([], fail=True))
-    monkeypatch.setattr(executors, "STARTUP_S", 0.0)
     case = load_case()
     samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0]})
     warnings = []
@@ -119,10 +118,9 @@ def test_a_cluster_that_cannot_start_leaves_the_study_inline_with_a_warning(monk
     np.testing.assert_array_equal(result.column("force"), inline.column("force"))
 
 
-def test_a_defect_on_a_worker_ends_the_study(monkeypatch):
+def test_a_defect_on_a_worker_ends_the_study(monkeypatch, share_every_sample):
     clients = []
     monkeypatch.setattr(executors, "dask_client", _fake_cluster(clients))
-    monkeypatch.setattr(executors, "STARTUP_S", 0.0)
     calls = []
 
     def broken(case):  # the first sample (inline) works, a later one is a defect
@@ -139,8 +137,7 @@ def test_a_defect_on_a_worker_ends_the_study(monkeypatch):
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked Dask workers")
-def test_a_tiny_fem_study_gives_the_same_numbers_here_and_on_a_dask_worker(monkeypatch):
-    monkeypatch.setattr(executors, "STARTUP_S", 0.0)  # a real cluster for a tiny study
+def test_a_tiny_fem_study_gives_the_same_numbers_here_and_on_a_dask_worker(share_every_sample):
     case = load_case().with_overrides({"material.model": "elastic", "mesh.nr": 4,
                                        "mesh.nz": 8})
     samples = studies.sweep_samples({"column.length": [60.0, 90.0, 120.0, 150.0]})
@@ -180,3 +177,53 @@ def test_a_cluster_started_here_keeps_its_periodic_work_off_the_samples():
     # Dask's own defaults are what the settings quieten (a renamed key would be a no-op)
     for key in executors.QUIET_CLUSTER:
         assert dask.config.get(key) != executors.QUIET_CLUSTER[key]
+
+
+def test_samples_too_short_to_hand_over_stay_inline_however_many():
+    # 100,000 samples of 1 ms: 50 s per process, yet each costs about as much to hand over
+    parallel, reason = executors.decide(1e-3, 100_000, 2)
+    assert not parallel and "shorter than" in reason and reason.endswith("inline")
+    assert executors.decide(executors.MIN_SAMPLE_S, 100_000, 2)[0]
+
+
+def test_a_short_first_sample_is_timed_again_warm():
+    import time
+
+    def timed(durations):
+        recorded = []
+
+        def evaluate(i):
+            time.sleep(durations[i])
+            return {"ok": True}
+
+        seconds, count = executors.time_first(list(range(len(durations))), evaluate,
+                                              lambda i, r: recorded.append(i))
+        assert recorded == list(range(count))  # each computed sample recorded, in order
+        return seconds, count
+
+    # a first sample of warm-up (imports, caches), then the real cost: the shorter counts
+    seconds, count = timed([0.05, 0.002, 0.002, 0.002])
+    assert count == 2 and 0.002 <= seconds < 0.05
+    # a first sample long enough to stand for the others is timed alone
+    assert timed([1.2 * executors.WARM_CHECK_S, 0.0, 0.0])[1] == 1
+    assert timed([0.0, 0.0])[1] == 1  # two samples: the second is the rest of the study
+
+
+def test_a_study_of_cheap_samples_behind_a_slow_first_stays_inline(monkeypatch):
+    """A first sample slowed by warm-up must not make thousands of cheap samples look worth
+    sharing (measured before this rule: 5,000 Janssen samples 1.4 x slower forked)."""
+    calls = []
+
+    def warming_janssen(case):
+        import time
+
+        calls.append(1)
+        if len(calls) == 1:
+            time.sleep(0.03)  # 30 ms once: 2,000 samples would look like 30 s per process
+        return studies.METHODS["janssen"](case)
+
+    monkeypatch.setitem(studies.METHODS, "warming", warming_janssen)
+    samples = studies.sweep_samples({"column.length": list(np.linspace(60.0, 240.0, 2000))})
+    result = studies.run_study("sweep", "warming", load_case(), samples, workers=2)
+    assert result.executor == "inline" and "shorter than" in result.executor_reason
+    assert result.executor_reason.startswith("1998 samples left")  # two timed here

@@ -45,8 +45,8 @@ def _no_workers_left():
 
 
 @pytest.mark.parametrize("workers", [2, 3])
-def test_forked_processes_give_the_numbers_of_an_inline_run(monkeypatch, tmp_path, workers):
-    monkeypatch.setattr(processes, "STARTUP_S", 0.0)  # fork even for tiny samples
+def test_forked_processes_give_the_numbers_of_an_inline_run(monkeypatch, tmp_path, workers,
+                                                            share_every_sample):
     _with_pids(monkeypatch)
     case, samples = _tiny_fem()
     progress = []
@@ -75,13 +75,26 @@ def test_forked_processes_give_the_numbers_of_an_inline_run(monkeypatch, tmp_pat
     np.testing.assert_array_equal(resumed.column("force"), inline.column("force"))
 
 
-def test_cheap_samples_are_not_worth_a_fork_and_the_reason_says_so():
+def test_cheap_samples_are_not_worth_a_fork_and_the_reason_says_so(monkeypatch):
     case = load_case()
     samples = studies.sweep_samples({"column.length": [75.0, 150.0, 225.0, 300.0]})
     result = studies.run_study("sweep", "janssen", case, samples, workers=2,
                                executor="processes")
-    assert result.executor == "inline"
-    assert "less than the ~0.1 s forking the workers takes" in result.executor_reason
+    assert result.executor == "inline"  # sub-millisecond samples: not worth handing over
+    assert "shorter than the ~0.005 s that handing a sample" in result.executor_reason
+
+    def ten_ms(case):
+        import time
+
+        time.sleep(0.01)
+        return studies.METHODS["janssen"](case)
+
+    monkeypatch.setitem(studies.METHODS, "ten-ms", ten_ms)
+    few = studies.run_study("sweep", "ten-ms", case, samples, workers=2, executor="processes")
+    # long enough to hand over, but the 2 x 10 ms left after the two timed ones do not
+    # repay a fork
+    assert few.executor == "inline"
+    assert "less than the ~0.1 s forking the workers takes" in few.executor_reason
     one = studies.run_study("sweep", "janssen", case, samples, workers=1,
                             executor="processes")
     assert one.executor == "inline" and one.executor_reason == "1 worker: inline"
@@ -90,7 +103,6 @@ def test_cheap_samples_are_not_worth_a_fork_and_the_reason_says_so():
 def _fails_with(monkeypatch, defect, error, match=None):
     """A tiny FEM study on 2 processes whose evaluate_sample runs ``defect(is_worker)``
     first ends with ``error`` and leaves no worker, feeder or evaluate behind."""
-    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
     case, samples = _tiny_fem()
     parent, original = os.getpid(), study_running.evaluate_sample
 
@@ -104,7 +116,7 @@ def _fails_with(monkeypatch, defect, error, match=None):
     _no_workers_left()
 
 
-def test_a_defect_on_a_forked_worker_ends_the_study(monkeypatch):
+def test_a_defect_on_a_forked_worker_ends_the_study(monkeypatch, share_every_sample):
     def defect(is_worker):
         if is_worker:
             raise TypeError("a coding error in a worker")
@@ -112,7 +124,7 @@ def test_a_defect_on_a_forked_worker_ends_the_study(monkeypatch):
     _fails_with(monkeypatch, defect, TypeError, "coding error in a worker")
 
 
-def test_a_defect_here_ends_the_study_and_leaves_nothing(monkeypatch):
+def test_a_defect_here_ends_the_study_and_leaves_nothing(monkeypatch, share_every_sample):
     calls = []
 
     def defect(is_worker):
@@ -124,7 +136,7 @@ def test_a_defect_here_ends_the_study_and_leaves_nothing(monkeypatch):
     _fails_with(monkeypatch, defect, TypeError, "coding error here")
 
 
-def test_a_killed_worker_ends_the_study_and_leaves_nothing(monkeypatch):
+def test_a_killed_worker_ends_the_study_and_leaves_nothing(monkeypatch, share_every_sample):
     def defect(is_worker):
         if is_worker:
             os._exit(3)  # as the kernel's OOM killer would end it
@@ -158,21 +170,19 @@ def test_study_cli_with_forked_processes(cli, tmp_path):
                          str(tmp_path), "--json")
     assert code == 0, err
     data = json.loads(out)
-    # three Janssen samples do not repay a fork: inline, and the JSON says why
-    assert data["executor"] == "inline" and "forking" in data["executor_reason"]
+    # three Janssen samples are too short to hand over: inline, and the JSON says why
+    assert data["executor"] == "inline" and "handing a sample" in data["executor_reason"]
     forces = [r["sigma_load"] for r in data["results"]]
     assert forces == pytest.approx([0.2 * forces[2], 0.6 * forces[2], forces[2]], rel=1e-12)
 
 
 def test_the_default_is_the_forked_processes_and_a_localcluster_where_fork_is_missing(
-        monkeypatch):
+        monkeypatch, share_every_sample):
     """``auto`` with no scheduler: forked processes where fork is available; without fork
     (macOS, Windows) the Dask LocalCluster, as ``--scheduler distributed`` everywhere."""
     from granucol.studies import executors
 
     case, samples = _tiny_fem()
-    monkeypatch.setattr(processes, "STARTUP_S", 0.0)
-    monkeypatch.setattr(executors, "STARTUP_S", 0.0)
     _with_pids(monkeypatch)
     default = studies.run_study("sweep", "fem", case, samples, workers=2)
     _no_workers_left()
@@ -211,3 +221,98 @@ def test_a_study_progress_bar_runs_no_thread_that_could_hold_a_lock_at_a_fork(mo
         assert set(threading.enumerate()) == before
     with progress(disable=False) as bar:  # an FEM run's bar keeps refreshing on its own
         assert len(set(threading.enumerate()) - before) == 1
+
+
+@pytest.mark.parametrize("word", ["distributd", "Distributed", "dask"])
+def test_a_mistyped_scheduler_word_is_refused_not_taken_for_an_address(cli, tmp_path, word):
+    case, samples = _tiny_fem()
+    with pytest.raises(InputError) as error:
+        studies.run_study("sweep", "fem", case, samples, scheduler=word)
+    assert error.value.field == "scheduler" and "tcp://host:8786" in error.value.message
+    code, out, err = cli("study", "sweep", "--vary", "loading.support=0.002,0.010",
+                         "--scheduler", word, "--out", str(tmp_path / "o"), "--json")
+    assert code == 2 and out == "" and err.strip().count("\n") == 0
+    assert "--scheduler" in err and not (tmp_path / "o").exists()
+
+
+def test_an_address_takes_no_local_executor():
+    case, samples = _tiny_fem()
+    for executor in ("inline", "processes"):
+        with pytest.raises(InputError) as error:
+            studies.run_study("sweep", "fem", case, samples, scheduler="tcp://127.0.0.1:1",
+                              executor=executor)
+        assert error.value.field == "executor"
+
+
+_FORK_THREADS: list[list[str]] | None = None
+
+
+def _threads_at_fork() -> None:
+    if _FORK_THREADS is not None:
+        _FORK_THREADS.append(sorted(t.name for t in threading.enumerate()))
+
+
+os.register_at_fork(before=_threads_at_fork)
+
+
+def test_a_study_command_forks_with_no_other_thread_and_workers_write_past_the_bar(
+        monkeypatch, cli, tmp_path, share_every_sample):
+    """Under a terminal (the bar shown), the study command forks its worker from a process
+    whose only thread is the one forking; the worker writes to the real stderr, not through
+    the bar it inherited."""
+    import sys
+
+    global _FORK_THREADS
+    original = study_running.evaluate_sample
+
+    def evaluate(*args):
+        result = original(*args)
+        result["outputs"]["force_balance_error"] = float(sys.stderr is sys.__stderr__)
+        result["outputs"]["newton_iterations"] = float(os.getpid())
+        return result
+
+    monkeypatch.setattr(study_running, "evaluate_sample", evaluate)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    _FORK_THREADS = []
+    try:
+        code, out, err = cli("study", "sweep", "--method", "fem", "--set",
+                             "material.model=elastic", "--set", "mesh.nr=4", "--set",
+                             "mesh.nz=8", "--vary", "column.length=60,90,120,150,180",
+                             "--workers", "2", "--out", str(tmp_path))
+        forks = list(_FORK_THREADS)
+    finally:
+        _FORK_THREADS = None
+    assert code == 0, err
+    assert "executor: processes" in out and "5/5" in err  # the bar was drawn, to the end
+    assert forks and all(names == ["MainThread"] for names in forks), forks
+    import csv
+
+    with open(tmp_path / "study_sweep_fem.csv", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    by_worker = {float(r["newton_iterations"]) != os.getpid(): float(r["force_balance_error"])
+                 for r in rows}
+    assert by_worker == {True: 1.0, False: 0.0}  # a worker writes to the real stderr
+
+
+def test_a_study_bar_counts_every_sample_but_redraws_at_most_every_tenth_of_a_second():
+    from granucol.cli.common import REDRAW_S, study_progress
+
+    class Bar:
+        def __init__(self):
+            self.calls = []
+
+        def update(self, task, completed, refresh):
+            self.calls.append((completed, refresh))
+
+    import time
+
+    bar = Bar()
+    on_progress = study_progress(bar, task=0)
+    start = time.monotonic()
+    for done in range(5001):  # thousands of sub-millisecond samples
+        on_progress(done, 5000)
+    elapsed = time.monotonic() - start
+    assert [c for c, _ in bar.calls] == list(range(5001))  # the count is always right
+    redraws = [c for c, refresh in bar.calls if refresh]
+    assert redraws[0] == 0 and redraws[-1] == 5000  # drawn at once and at the end
+    assert len(redraws) <= 2 + elapsed / REDRAW_S  # one per interval, not one per sample

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -208,7 +209,7 @@ def progress(disable: bool, load: bool = False, forks: bool = False):
     as "load 17 %" rather than a count that reads like steps. ``forks``: this process
     forks workers while the bar is shown (a study), so the bar has no refresh thread, which
     could hold rich's or stderr's lock at a fork and leave it held in the child for good;
-    it is redrawn at each update instead (``update(..., refresh=True)``).
+    it is redrawn by :func:`study_progress` instead.
     """
     from rich.console import Console
     from rich.progress import (
@@ -232,3 +233,23 @@ def progress(disable: bool, load: bool = False, forks: bool = False):
         transient=True,
         auto_refresh=not forks,
     )
+
+
+#: a study's bar is redrawn at most this often (seconds): a redraw takes 0.45-0.52 ms in
+#: the thread that records the samples, which thousands of cheap samples would feel
+REDRAW_S = 0.1
+
+
+def study_progress(bar: Any, task: Any) -> Callable[[int, int], None]:
+    """The ``on_progress`` of a study shown on ``progress(..., forks=True)``: the count at
+    every sample, a redraw when :data:`REDRAW_S` has passed since the last and at the end."""
+    last = [-REDRAW_S]
+
+    def on_progress(done: int, total: int) -> None:
+        now = time.monotonic()
+        due = done >= total or now - last[0] >= REDRAW_S
+        if due:
+            last[0] = now
+        bar.update(task, completed=done, refresh=due)
+
+    return on_progress

@@ -24,6 +24,7 @@ from granucol.cli.common import (
     progress,
     quantity_option,
     resolve_case,
+    study_progress,
     wall_regime,
     warn,
 )
@@ -259,7 +260,7 @@ def mobilize_study_command(
     scheduler: Annotated[
         str | None,
         typer.Option("--scheduler", help="Dask scheduler address, 'inline', 'processes' "
-                     "or 'distributed' (see granucol study --help)."),
+                     "or 'distributed' (see granucol study sweep --help)."),
     ] = None,
     workers: Annotated[int | None, typer.Option("--workers", help="Computing processes.")] = None,
     measurements: Annotated[
@@ -298,8 +299,7 @@ def mobilize_study_command(
                 "sweep", method, c, samples, store=folder / f"samples-mobilize-{method}",
                 scheduler=scheduler, workers=workers, seed=c.uncertainty.seed,
                 extra={"vary": grid}, fresh=fresh, on_warning=warn,
-                on_progress=lambda done, total: bar.update(task, completed=done,
-                                                           refresh=True))
+                on_progress=study_progress(bar, task))
         _finish_mobilize_study(c, method, grid, result, data, folder, as_json)
 
 

@@ -22,6 +22,7 @@ from granucol.cli.common import (
     emit,
     progress,
     resolve_case,
+    study_progress,
 )
 from granucol.errors import InputError
 
@@ -96,7 +97,7 @@ def _execute(kind, method, case, samples, folder, scheduler, workers, fresh, as_
         result = studies.run_study(
             kind, method, case, samples, store=store, scheduler=scheduler, workers=workers,
             seed=seed, extra=extra, fresh=fresh, on_warning=warn,
-            on_progress=lambda done, total: bar.update(task, completed=done, refresh=True),
+            on_progress=study_progress(bar, task),
         )
     return result
 

@@ -44,6 +44,15 @@ STARTUP_S = 1.0
 INLINE_BELOW_S = 2 * STARTUP_S
 #: import Dask in the background once the first sample has run this long (seconds)
 SPECULATIVE_IMPORT_S = 0.3
+#: a first sample shorter than this may be mostly warm-up (a Janssen sample: 6-11 ms first,
+#: 0.1 ms after): the second is timed as well, here, and the shorter time counts
+WARM_CHECK_S = 0.1
+#: samples shorter than this stay inline whatever their number: each sample handed to
+#: another process costs this one up to about 1 ms (pickling, the pipe, the threads that
+#: hand samples over taking the GIL). Measured on 2 cores, with a store: 2,000 Janssen Monte
+#: Carlo samples (0.5 ms each) 0.98 s inline against 1.42-1.64 s forked; 800 samples of
+#: pure-Python work of 1, 2 and 5 ms gain 1.16, 1.36 and 1.55 x. 5 ms keeps the margin.
+MIN_SAMPLE_S = 0.005
 
 #: Dask settings of a LocalCluster started here. Its scheduler and client share this
 #: process with the samples computed in it, and every periodic callback takes the GIL
@@ -95,21 +104,40 @@ def decide(first_s: float, remaining: int, processes: int, startup_s: float = ST
            helpers: tuple[str, str] = ("Dask worker", "Dask workers")) -> tuple[bool, str]:
     """Whether ``processes`` processes pay for a cluster, and why (a sentence).
 
-    ``first_s``: the measured time of the first sample; ``remaining``: samples left. A
-    cluster pays when the work left per process exceeds its start-up cost. ``starting`` and
-    ``helpers`` (singular, plural) name the start-up and the other processes in the sentence.
+    ``first_s``: the measured time of a sample (:func:`time_first`); ``remaining``: samples
+    left. A cluster pays when a sample takes at least :data:`MIN_SAMPLE_S` (below, handing
+    it to another process costs more than it saves) and the work left per process exceeds
+    its start-up cost. ``starting`` and ``helpers`` (singular, plural) name the start-up
+    and the other processes in the sentence.
     """
     if processes < 2:
         return False, "1 worker: inline"
     if remaining < 1:
         return False, "no sample left after the first: inline"
     per_process = first_s * remaining / processes
-    head = (f"{remaining} samples left at {first_s:.2g} s each, {per_process:.2g} s per "
-            f"process on {processes}")
+    head = (f"{remaining} sample{'s' if remaining != 1 else ''} left at {first_s:.2g} s each, "
+            f"{per_process:.2g} s per process on {processes}")
+    if first_s < MIN_SAMPLE_S:
+        return False, (f"{head}: each shorter than the ~{MIN_SAMPLE_S:g} s that handing a "
+                       "sample to another process costs here, inline")
     if per_process < startup_s:
         return False, f"{head}: less than the ~{startup_s:g} s {starting}, inline"
     return True, (f"{head}: more than the ~{startup_s:g} s {starting}, this process and "
                   f"{processes - 1} {helpers[processes > 2]}")
+
+
+def time_first(todo: Sequence[int], evaluate: Evaluate, record: Record) -> tuple[float, int]:
+    """Compute and time the first sample here, and the second too when the first took less
+    than :data:`WARM_CHECK_S` (it may have been mostly warm-up); the shorter time and how
+    many samples were computed."""
+    start = time.perf_counter()
+    record(todo[0], evaluate(todo[0]))
+    seconds = time.perf_counter() - start
+    if seconds >= WARM_CHECK_S or len(todo) < 3:
+        return seconds, 1
+    start = time.perf_counter()
+    record(todo[1], evaluate(todo[1]))
+    return min(seconds, time.perf_counter() - start), 2
 
 
 def fork_available() -> bool:
@@ -217,11 +245,9 @@ def run_auto(todo: Sequence[int], evaluate: Evaluate, submit: Submit, record: Re
     importer = threading.Timer(SPECULATIVE_IMPORT_S, _import_dask)
     importer.daemon = True
     importer.start()
-    start = time.perf_counter()
-    record(todo[0], evaluate(todo[0]))
-    first_s = time.perf_counter() - start
+    first_s, timed = time_first(todo, evaluate, record)
     importer.cancel()
-    rest = list(todo[1:])
+    rest = list(todo[timed:])
     parallel, reason = decide(first_s, len(rest), n,
                               STARTUP_S if startup_s is None else startup_s)
     if not parallel:

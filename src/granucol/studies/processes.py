@@ -23,8 +23,8 @@ import ctypes
 import multiprocessing
 import queue
 import signal
+import sys
 import threading
-import time
 from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -38,6 +38,7 @@ from granucol.studies.executors import (
     default_workers,
     fork_available,
     run_inline,
+    time_first,
     too_few,
 )
 
@@ -60,6 +61,9 @@ def _install(evaluate: Evaluate) -> None:
     would otherwise wait on its inherited pipes for ever)."""
     global _EVALUATE
     _EVALUATE = evaluate
+    # a progress bar shown here redirects these through itself: a worker's warning would
+    # redraw the bar as it was at the fork
+    sys.stdout, sys.stderr = sys.__stdout__, sys.__stderr__
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
 
@@ -78,17 +82,16 @@ def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
     n = workers or default_workers()
     if (few := too_few(n, todo)) is not None:
         return run_inline(todo, evaluate, record, few)
-    start = time.perf_counter()
-    record(todo[0], evaluate(todo[0]))
-    rest = collections.deque(todo[1:])
-    parallel, reason = decide(time.perf_counter() - start, len(rest), n, STARTUP_S,
+    first_s, timed = time_first(todo, evaluate, record)
+    rest = collections.deque(todo[timed:])
+    parallel, reason = decide(first_s, len(rest), n, STARTUP_S,
                               "forking the workers takes",
                               ("forked process", "forked processes"))
     if not parallel:
         return run_inline(list(rest), evaluate, record, reason)
-    here = _share(rest, evaluate, record, min(n - 1, len(rest)))
-    return Ran("processes", f"{reason}; {here} computed here, {len(todo) - 1 - here} on the "
-                            "workers")
+    left = len(rest)
+    here = _share(rest, evaluate, record, min(n - 1, left))
+    return Ran("processes", f"{reason}; {here} computed here, {left - here} on the workers")
 
 
 def check_available(field: str = "scheduler") -> None:

@@ -16,6 +16,8 @@ from granucol.studies.samples import Sample
 from granucol.studies.store import check_store, read_record, write_record
 
 EXECUTORS = ("auto", "inline", "dask", "processes")
+#: the ``scheduler`` words that are not a Dask address
+SCHEDULER_WORDS = ("inline", "processes", "distributed")
 
 
 def evaluate_sample(method: str, base: Mapping[str, Any], overrides: Mapping[str, Any],
@@ -58,6 +60,14 @@ def _check_executor(executor: str, scheduler: str | None) -> None:
     if executor not in EXECUTORS:
         raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
                          field="executor")
+    if scheduler is not None and scheduler not in SCHEDULER_WORDS and ":" not in scheduler:
+        # a mistyped word would otherwise be taken for the address of a scheduler
+        raise InputError(f"must be {', '.join(SCHEDULER_WORDS)} or the address of a Dask "
+                         f"scheduler (e.g. tcp://host:8786), got {scheduler!r}",
+                         field="scheduler")
+    if scheduler not in (None, *SCHEDULER_WORDS) and executor not in ("auto", "dask"):
+        raise InputError(f"a scheduler address runs every sample on that Dask cluster and "
+                         f"takes no executor {executor!r}", field="executor")
     if scheduler == "distributed" and executor != "auto":
         raise InputError(f"'distributed' chooses the executor itself and takes no other "
                          f"(executor {executor!r})", field="executor")
