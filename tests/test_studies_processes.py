@@ -244,12 +244,12 @@ def test_an_address_takes_no_local_executor():
         assert error.value.field == "executor"
 
 
-_FORK_THREADS: list[list[str]] | None = None
+_FORK_THREADS: list[set[threading.Thread]] | None = None
 
 
 def _threads_at_fork() -> None:
     if _FORK_THREADS is not None:
-        _FORK_THREADS.append(sorted(t.name for t in threading.enumerate()))
+        _FORK_THREADS.append(set(threading.enumerate()))
 
 
 os.register_at_fork(before=_threads_at_fork)
@@ -257,9 +257,10 @@ os.register_at_fork(before=_threads_at_fork)
 
 def test_a_study_command_forks_with_no_other_thread_and_workers_write_past_the_bar(
         monkeypatch, cli, tmp_path, share_every_sample):
-    """Under a terminal (the bar shown), the study command forks its worker from a process
-    whose only thread is the one forking; the worker writes to the real stderr, not through
-    the bar it inherited."""
+    """Under a terminal (the bar shown), the study command starts no thread before it forks
+    its worker (in a fresh ``granucol`` process the forking thread is then the only one;
+    here earlier tests may have left idle ones); the worker writes to the real stderr, not
+    through the bar it inherited."""
     import sys
 
     global _FORK_THREADS
@@ -273,6 +274,7 @@ def test_a_study_command_forks_with_no_other_thread_and_workers_write_past_the_b
 
     monkeypatch.setattr(study_running, "evaluate_sample", evaluate)
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    before = set(threading.enumerate())
     _FORK_THREADS = []
     try:
         code, out, err = cli("study", "sweep", "--method", "fem", "--set",
@@ -284,7 +286,8 @@ def test_a_study_command_forks_with_no_other_thread_and_workers_write_past_the_b
         _FORK_THREADS = None
     assert code == 0, err
     assert "executor: processes" in out and "5/5" in err  # the bar was drawn, to the end
-    assert forks and all(names == ["MainThread"] for names in forks), forks
+    assert forks and all(at_fork <= before for at_fork in forks), [
+        sorted(t.name for t in at_fork - before) for at_fork in forks]
     import csv
 
     with open(tmp_path / "study_sweep_fem.csv", encoding="utf-8") as handle:
