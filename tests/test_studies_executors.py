@@ -220,7 +220,7 @@ def test_a_study_of_cheap_samples_behind_a_slow_first_stays_inline(monkeypatch):
         calls.append(1)
         if len(calls) == 1:
             time.sleep(0.03)  # 30 ms once: 2,000 samples would look like 30 s per process
-        return studies.METHODS["janssen"](case)
+        return {"sigma_load": 0.02, "force": 88.0}  # then at once, as a warm Janssen sample
 
     monkeypatch.setitem(studies.METHODS, "warming", warming_janssen)
     samples = studies.sweep_samples({"column.length": list(np.linspace(60.0, 240.0, 2000))})
