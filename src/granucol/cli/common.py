@@ -243,13 +243,14 @@ REDRAW_S = 0.1
 def study_progress(bar: Any, task: Any) -> Callable[[int, int], None]:
     """The ``on_progress`` of a study shown on ``progress(..., forks=True)``: the count at
     every sample, a redraw when :data:`REDRAW_S` has passed since the last and at the end."""
-    last = [-REDRAW_S]
+    last = -REDRAW_S
 
     def on_progress(done: int, total: int) -> None:
+        nonlocal last
         now = time.monotonic()
-        due = done >= total or now - last[0] >= REDRAW_S
+        due = done >= total or now - last >= REDRAW_S
         if due:
-            last[0] = now
+            last = now
         bar.update(task, completed=done, refresh=due)
 
     return on_progress

@@ -54,9 +54,14 @@ def _stored(store: Path, keys: list[str], method: str, samples: Sequence[Sample]
     return results
 
 
-def _check_executor(executor: str, scheduler: str | None) -> None:
-    """An executor granucol knows; ``processes`` and ``distributed`` alone (no address, no
-    other executor); ``processes`` only where it can run; before any sample is looked at."""
+def _route(executor: str, scheduler: str | None) -> str:
+    """Where the samples go, decided once before any sample is looked at: ``"inline"``,
+    ``"processes"`` (here and forked processes), ``"dask"`` (every sample on Dask: the
+    scheduler at an address, or a new LocalCluster) or ``"shared"`` (here and the workers of
+    a new LocalCluster). An :class:`InputError` for an executor granucol does not know, a
+    word that is no executor, or a combination that contradicts itself (``processes`` and
+    ``distributed`` take no address and no other executor; ``processes`` only where it can
+    run)."""
     if executor not in EXECUTORS:
         raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
                          field="executor")
@@ -78,6 +83,14 @@ def _check_executor(executor: str, scheduler: str | None) -> None:
                              f"scheduler (executor {executor!r}, scheduler {scheduler!r})",
                              field=field)
         processes.check_available(field)
+    if "inline" in (executor, scheduler):
+        return "inline"
+    if "processes" in (executor, scheduler) or (
+            scheduler is None and executor == "auto" and processes.available()):
+        return "processes"
+    if executor == "dask" or scheduler not in (None, "distributed"):
+        return "dask"
+    return "shared"
 
 
 def run_study(
@@ -117,7 +130,7 @@ def run_study(
     is told why.
     """
     check_method(method)  # an unknown method, or one that cannot run here: before any sample
-    _check_executor(executor, scheduler)
+    route = _route(executor, scheduler)
     base = case.model_dump()
     store_dir = check_store(store)
     keys = [s.key(method, base) for s in samples]
@@ -147,12 +160,11 @@ def run_study(
 
     if not todo:
         ran = executors.Ran("inline", "every sample was stored: nothing to compute")
-    elif scheduler == "inline" or executor == "inline":
+    elif route == "inline":
         ran = executors.run_inline(todo, evaluate, record, "inline requested")
-    elif (scheduler == "processes" or executor == "processes"
-          or (scheduler is None and executor == "auto" and processes.available())):
+    elif route == "processes":
         ran = processes.run_processes(todo, evaluate, record, workers)
-    elif executor == "dask" or scheduler not in (None, "distributed"):
+    elif route == "dask":
         ran = executors.run_dask(todo, submit, record, scheduler, workers)
     else:
         ran = executors.run_auto(todo, evaluate, submit, record, workers, on_warning=on_warning)
