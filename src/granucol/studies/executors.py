@@ -44,8 +44,9 @@ STARTUP_S = 1.0
 INLINE_BELOW_S = 2 * STARTUP_S
 #: import Dask in the background once the first sample has run this long (seconds)
 SPECULATIVE_IMPORT_S = 0.3
-#: a first sample shorter than this may be mostly warm-up (a Janssen sample: 6-11 ms first,
-#: 0.1 ms after): the second is timed as well, here, and the shorter time counts
+#: a first sample shorter than this may be mostly warm-up (a Janssen sample in a fresh
+#: process: 29-34 ms first, 0.1-0.3 ms after): the second is timed as well, here, and the
+#: shorter time counts
 WARM_CHECK_S = 0.1
 #: samples shorter than this stay inline whatever their number: each sample handed to
 #: another process costs this one up to about 1 ms (pickling, the pipe, the threads that
