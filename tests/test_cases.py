@@ -216,3 +216,65 @@ def test_the_package_keeps_its_public_names():
                  "dimension_of", "load_case", "parse_set", "validate_case"):
         assert hasattr(cases, name), name
     assert cases.dimension_of("column.length") == "length"
+
+
+# ------------------------------------------------------------------ bounded reads
+
+
+def _one_line_exit_2(cli, *args):
+    code, out, err = cli(*args)
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    return err
+
+
+def test_a_huge_case_file_is_refused_after_a_bounded_read(cli, tmp_path):
+    import resource
+    import time
+
+    from granucol.cases.loader import MAX_CASE_BYTES
+
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+    start = time.perf_counter()
+    err = _one_line_exit_2(cli, "case", "show", "--case", "/dev/zero")  # endless
+    assert time.perf_counter() - start < 5.0
+    grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert grown < 64 * 1024  # at most the limit was read (1 MiB), not gigabytes
+    assert "--case" in err and "1 MiB" in err and "/dev/zero" in err
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * MAX_CASE_BYTES + "\n")
+    err = _one_line_exit_2(cli, "janssen", "--case", str(big))
+    assert "larger than 1 MiB" in err
+    fits = tmp_path / "fits.toml"  # a comment that makes it just fit
+    head = 'base = "alumina-pmma"\n'
+    fits.write_text(head + "#" * (MAX_CASE_BYTES - len(head) - 1) + "\n")
+    assert fits.stat().st_size == MAX_CASE_BYTES
+    assert load_case(str(fits)).column.length == 150.0
+
+
+def test_a_base_chain_that_loops_is_refused_naming_the_chain(cli, tmp_path):
+    (tmp_path / "a.toml").write_text('base = "b.toml"\n')
+    (tmp_path / "b.toml").write_text('base = "c.toml"\n[wall]\nmu = 0.3\n')
+    (tmp_path / "c.toml").write_text(f'base = "{tmp_path / "a.toml"}"\n')  # absolute, same file
+    (tmp_path / "self.toml").write_text('base = "self.toml"\n')
+    err = _one_line_exit_2(cli, "case", "show", "--case", str(tmp_path / "a.toml"))
+    assert "base:" in err and "loops" in err
+    assert "a.toml -> " in err and "b.toml -> " in err and "c.toml -> " in err
+    assert err.strip().endswith("a.toml")
+    err = _one_line_exit_2(cli, "case", "show", "--case", str(tmp_path / "self.toml"))
+    assert "self.toml -> " in err and "loops" in err
+    with pytest.raises(InputError, match="loops") as info:
+        load_case(str(tmp_path / "b.toml"))
+    assert info.value.field == "base"
+
+
+def test_a_long_base_chain_that_does_not_loop_is_followed_up_to_the_limit(tmp_path):
+    from granucol.cases.loader import MAX_BASE_DEPTH
+
+    (tmp_path / "case0.toml").write_text('base = "alumina-pmma"\n')
+    for i in range(1, MAX_BASE_DEPTH):
+        (tmp_path / f"case{i}.toml").write_text(f'base = "case{i - 1}.toml"\n')
+    deepest = tmp_path / f"case{MAX_BASE_DEPTH - 1}.toml"  # MAX_BASE_DEPTH files + bundled
+    with pytest.raises(InputError, match="longer than"):
+        load_case(str(deepest))
+    assert load_case(str(tmp_path / f"case{MAX_BASE_DEPTH - 2}.toml")).wall.mu == 0.36

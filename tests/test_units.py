@@ -113,6 +113,21 @@ def test_huge_integers_from_a_case_file():
         to_internal(10**400, "length")
 
 
+@pytest.mark.parametrize(("text", "expected"), [
+    ("4 mm/s", 4.0), ("4mm/s", 4.0), ("0.4 cm/s", 4.0), ("0.004 m/s", 4.0),
+    ("14.4 m/h", 4.0), ("4", 4.0),  # a plain number is in mm/s
+])
+def test_speed_is_a_length_per_time_in_mm_per_s(text, expected):
+    assert to_internal(text, "speed") == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize(("text", "word"), [("4 mm", "a length"), ("4 s", "a time"),
+                                            ("4 mm/s^2", "dimension")])
+def test_a_speed_key_refuses_other_dimensions(text, word):
+    with pytest.raises(InputError, match=f"expected a speed.*{word}"):
+        to_internal(text, "speed")
+
+
 # the fuzz: well-formed values against an independent table of unit factors, damaged values,
 # and arbitrary text; every outcome is the right quantity or an InputError, each in a moment
 UNITS = {  # unit text -> (dimension, factor to the internal unit)
@@ -126,9 +141,10 @@ UNITS = {  # unit text -> (dimension, factor to the internal unit)
     "1/kPa": ("inverse_stress", 1e3), "kN/m^3": ("unit_weight", 1e-6),
     "N/mm^3": ("unit_weight", 1.0), "s": ("time", 1.0), "min": ("time", 60.0),
     "kg": ("mass", 1e3), "g": ("mass", 1.0),
+    "mm/s": ("speed", 1.0), "m/s": ("speed", 1e3), "km/h": ("speed", 1e6 / 3600),
 }
 FUZZ_DIMENSIONS = ["length", "stress", "force", "angle", "dimensionless", "inverse_stress",
-                   "unit_weight", "time", "mass"]
+                   "unit_weight", "time", "mass", "speed"]
 
 
 def _number_texts():

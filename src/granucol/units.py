@@ -1,6 +1,6 @@
 """The one place where quantities with units are parsed (pint).
 
-Internal units are N, mm, MPa (= N/mm^2), s; angles are degrees at the
+Internal units are N, mm, MPa (= N/mm^2), s (and mm/s for a speed); angles are degrees at the
 edges (case files, CLI, JSON) and radians inside the mechanics.
 A plain number is taken to be in the internal unit of its dimension.
 A value is one number (read here) and one unit (read by pint); nothing in
@@ -35,6 +35,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "density": ("g/cm**3", "a density"),
     "flow_rate": ("mm**3/s", "a flow rate"),
     "stiffness": ("N/mm", "a stiffness (force/length)"),
+    "speed": ("mm/s", "a speed (length/time)"),
     "dimensionless": ("", "a number"),
 }
 
@@ -52,6 +53,7 @@ UNIT_LABEL = {
     "density": "g/cm^3",
     "flow_rate": "mm^3/s",
     "stiffness": "N/mm",
+    "speed": "mm/s",
     "dimensionless": "",
 }
 
@@ -81,6 +83,7 @@ _COMMON: dict[tuple[str, str], float] = {
     ("g/cm^3", "density"): 1.0, ("g/cm**3", "density"): 1.0,
     ("mm^3/s", "flow_rate"): 1.0, ("mm**3/s", "flow_rate"): 1.0,
     ("N/mm", "stiffness"): 1.0,
+    ("mm/s", "speed"): 1.0, ("cm/s", "speed"): 10.0, ("m/s", "speed"): 1000.0,
     ("%", "dimensionless"): 0.01,
 }
 #: the entries of :data:`_COMMON` that are densities standing for a unit weight

@@ -20,6 +20,11 @@ if TYPE_CHECKING:
 
 DEFAULT_CASE = "alumina-pmma"
 _PACKAGE = "granucol.cases"  # the bundled .toml files are package data of granucol.cases
+#: the largest case file read (bytes): the bundled ones are under 1 kB; a bigger file (or
+#: a device such as /dev/zero) is refused after reading at most this much plus one byte
+MAX_CASE_BYTES = 1 << 20
+#: the longest ``base`` chain followed (a case, its base, the base's base, ...)
+MAX_BASE_DEPTH = 32
 
 
 def bundled_cases() -> list[str]:
@@ -30,7 +35,12 @@ def bundled_cases() -> list[str]:
 
 def _read_toml(path: Path) -> dict[str, Any]:
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_CASE_BYTES + 1)  # bounded: never the whole of a huge file
+        if len(raw) > MAX_CASE_BYTES:
+            raise InputError(f"{path} is larger than {MAX_CASE_BYTES >> 20} MiB, the limit "
+                             "for a case file (is it a case file?)", field="case")
+        text = raw.decode("utf-8")
     except FileNotFoundError:
         raise InputError(f"case file not found: {path}", field="case") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -51,8 +61,24 @@ def _merge(base: dict[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _raw(ref: str, seen: tuple[str, ...] = ()) -> dict[str, Any]:
-    """The plain data of case ``ref`` with its ``base`` chain merged in."""
+def _identity(ref: str) -> str:
+    """What a case reference stands for: a bundled name, or the resolved file."""
+    path = Path(ref)
+    if ref in bundled_cases() and not path.exists():
+        return ref
+    try:
+        return str(path.resolve())
+    except (OSError, RuntimeError):  # a symlink loop: read (and refused) as the file
+        return str(path.absolute())
+
+
+def _raw(ref: str, seen: tuple[tuple[str, str], ...] = ()) -> dict[str, Any]:
+    """The plain data of case ``ref`` with its ``base`` chain merged in.
+
+    ``seen`` holds (reference as written, identity) of the cases that led here; a base that
+    is one of them (a loop), or a chain longer than :data:`MAX_BASE_DEPTH`, is refused
+    naming the chain.
+    """
     path = Path(ref)
     if ref in bundled_cases() and not path.exists():
         text_path = resources.files(_PACKAGE).joinpath(f"{ref}.toml")
@@ -66,14 +92,19 @@ def _raw(ref: str, seen: tuple[str, ...] = ()) -> dict[str, Any]:
             f"unknown case {ref!r} (bundled: {', '.join(bundled_cases())}; or give a .toml path)",
             field="case",
         )
+    here = (*seen, (ref, _identity(ref)))
     base = data.pop("base", None)
     if base is not None:
         if not isinstance(base, str):
             raise InputError("must be a case name or path", field="base")
-        if base in seen:
-            raise InputError(f"circular base {base!r}", field="base")
         base_ref = base if base in bundled_cases() else str(path.parent / base)
-        parent = _raw(base_ref, (*seen, ref))
+        chain = " -> ".join([written for written, _ in here] + [base_ref])
+        if _identity(base_ref) in {identity for _, identity in here}:
+            raise InputError(f"the base chain loops: {chain}", field="base")
+        if len(here) >= MAX_BASE_DEPTH:
+            raise InputError(f"the base chain is longer than {MAX_BASE_DEPTH} cases: {chain}",
+                             field="base")
+        parent = _raw(base_ref, here)
         parent.pop("name", None)
         parent.pop("description", None)
         data = _merge(parent, data)
