@@ -8,7 +8,8 @@ For every row of :data:`reproduction_rows.ROWS` two tests run:
   (``granucol.cli.run([..., "--json"])``) or the public API, and the computed value rounded to
   the printed digits is the printed number. Round-off-level numbers (force-balance errors of
   1e-14 and below, which depend on BLAS and platform) are checked as bounds (at most ten times
-  the printed value). Where a row has a physical check (closed form of eq 6.7, sigma_r = K
+  the printed value); the Appendix-B cap's numbers, whose last digits move with the BLAS kernel
+  through its loose regula falsi, within the tolerance that algorithm promises (10 CONV). Where a row has a physical check (closed form of eq 6.7, sigma_r = K
   sigma_z, Mohr-Coulomb failure ratio, p / K for the elastic volumetric strain, Vieta for the
   second root of eq 4.6, weight-volume relations, force balance of the FE column, linearity in
   the support stress, CoV = std / mean ...), it runs with the comparison.
@@ -49,7 +50,6 @@ Excluded rows, and why:
 
 from __future__ import annotations
 
-import math
 import re
 from decimal import Decimal
 
@@ -105,13 +105,7 @@ def test_recomputes(row: Row):
         except Exception as error:  # report every value of the row, not the first failure only
             failures.append(f"printed {value.printed}: {type(error).__name__}: {error}")
             continue
-        if not math.isfinite(computed):
-            ok = False
-        elif value.kind == "bound":
-            ok = 0 <= computed <= 10 * float(value.printed)
-        else:
-            ok = agrees(value.printed, computed)
-        if not ok:
+        if not value.holds(computed):
             failures.append(f"printed {value.printed}, computed {computed!r}")
     assert not failures, "; ".join(failures)
     if row.physics is not None:
