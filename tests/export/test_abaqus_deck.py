@@ -13,9 +13,10 @@ SMALL = {"mesh.nr": 4, "mesh.nz": 6}
 MODELS = ("elastic", "drucker-prager", "cap")
 
 
-def _deck(problem, model, dialect="abaqus", **over):
+def _deck(problem, model, dialect="abaqus", substitute_elastic=False, **over):
     case = load_case("alumina-pmma", {**SMALL, **over})
-    return case, export_problem(case, problem, dialect, model=model)
+    return case, export_problem(case, problem, dialect, model=model,
+                                substitute_elastic=substitute_elastic)
 
 
 def _defined(blocks):
@@ -123,7 +124,7 @@ def test_cap_and_drucker_prager_cards_present_for_abaqus_only():
     assert "CAP PLASTICITY" in kws and "CAP HARDENING" in kws and not abq.notes
     _, dp = _deck("uniaxial-strain", "drucker-prager")
     assert "DRUCKER PRAGER" in [b.keyword for b in parse(dp.text)]
-    _, ccx = _deck("uniaxial-strain", "cap", dialect="calculix")
+    _, ccx = _deck("uniaxial-strain", "cap", dialect="calculix", substitute_elastic=True)
     kws = [b.keyword for b in parse(ccx.text)]
     assert "CAP PLASTICITY" not in kws and "ELASTIC" in kws
     assert any("elastic part only" in n for n in ccx.notes)

@@ -1,7 +1,6 @@
-"""granucol against CalculiX on small meshes (skipped without ccx; CI installs it)."""
+"""granucol against CalculiX on small meshes (skipped without ccx; failed without it under CI)."""
 
 import json
-import shutil
 
 import numpy as np
 import pytest
@@ -10,8 +9,8 @@ from granucol import load_case
 from granucol.export import ContactSettings
 from granucol.validation import calculix as vc
 
-needs_ccx = pytest.mark.skipif(shutil.which("ccx") is None, reason="CalculiX (ccx) not installed")
-TOLERANCE = 5e-4
+needs_ccx = pytest.mark.usefixtures("ccx")  # tests/export/conftest.py
+TOLERANCE = vc.TOLERANCE
 
 
 @pytest.fixture(scope="module")

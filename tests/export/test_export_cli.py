@@ -12,7 +12,9 @@ SMALL = ["--set", "mesh.nr=4", "--set", "mesh.nz=6"]
 @pytest.mark.parametrize("dialect", ["abaqus", "calculix"])
 @pytest.mark.parametrize("problem", ["long-column", "uniaxial-strain", "mobilization"])
 def test_export_writes_one_deck(cli, tmp_path, problem, dialect):
-    code, stdout, stderr = cli("fem", "export", problem, "--dialect", dialect, *SMALL,
+    # the reference case's cap: CalculiX writes its elastic part only when asked
+    extra = ["--substitute-elastic"] if dialect == "calculix" else []
+    code, stdout, stderr = cli("fem", "export", problem, "--dialect", dialect, *SMALL, *extra,
                                "--json", "--out", str(tmp_path))
     assert code == 0, stderr
     data = json.loads(stdout)

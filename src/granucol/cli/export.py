@@ -30,6 +30,18 @@ WedgeCorrectionOption = Annotated[
 PenaltyOption = Annotated[
     float, typer.Option("--penalty", help="CalculiX normal penalty, in units of E / h_wall.")
 ]
+ContactOption = Annotated[
+    str, typer.Option("--contact", help="CalculiX contact pair: node-to-surface or "
+                      "surface-to-surface (converges on the mobilization's granucol path).")
+]
+
+
+def check_contact(kind: str) -> str:
+    from granucol.export.deck import CONTACT_KINDS
+
+    if kind not in CONTACT_KINDS:
+        raise InputError(f"must be {' or '.join(CONTACT_KINDS)}, got {kind!r}", field="--contact")
+    return kind
 
 #: the parameters of granucol.export (and the granucol.fem.problems it calls) -> the options
 EXPORT_FLAGS = {"model": "--model", "length": "--length", "displacement": "--displacement",
@@ -65,8 +77,18 @@ def export_command(
     ] = None,
     wedge_correction: WedgeCorrectionOption = True,
     penalty: PenaltyOption = 1.0e4,
+    contact_kind: ContactOption = "node-to-surface",
+    substitute_elastic: Annotated[
+        bool, typer.Option("--substitute-elastic", help="CalculiX: write a cap or "
+                           "Drucker-Prager material as its elastic part (else refused, exit 2).")
+    ] = False,
 ) -> None:
-    """Write the FE problem as one input deck (PROBLEM.inp) that ABAQUS or CalculiX runs."""
+    """Write the FE problem as one input deck (PROBLEM.inp) that ABAQUS or CalculiX runs.
+
+    Refused (exit 2): a material CalculiX lacks (cap, Drucker-Prager) unless
+    --substitute-elastic; a mobilization with a load history (history.preload,
+    history.bottom=free), which the one-step deck does not write.
+    """
     from granucol.export import DIALECTS, PROBLEMS, ContactSettings, export_problem
 
     if problem not in PROBLEMS:
@@ -80,14 +102,17 @@ def export_command(
         raise InputError(f"must be >= 1, got {steps}", field="--steps")
     if not penalty > 0:
         raise InputError(f"must be > 0, got {penalty:g}", field="--penalty")
+    check_contact(contact_kind)
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     L = quantity_option(length, "length", "--length")
     d = quantity_option(displacement, "length", "--displacement")
-    contact = ContactSettings(normal_factor=penalty, wedge_correction=wedge_correction)
+    contact = ContactSettings(normal_factor=penalty, wedge_correction=wedge_correction,
+                              kind=contact_kind)
     with option_names(EXPORT_FLAGS):
         deck = export_problem(c, problem, dialect, model=model, length=L, displacement=d,
-                              steps=steps, path=path, contact=contact)
+                              steps=steps, path=path, contact=contact,
+                              substitute_elastic=substitute_elastic)
     name = f"{problem}.inp"
     outputs.write(name, lambda p: p.write_text(deck.text))
     payload = {

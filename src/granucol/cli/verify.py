@@ -1,7 +1,13 @@
-"""``granucol verify calculix``: granucol's elastic FE against CalculiX on the same meshes."""
+"""``granucol verify calculix``: granucol's elastic FE against CalculiX on the same meshes.
+
+Exit codes: 0 every relative difference within ``--tolerance``; 4 one exceeds it
+(the table or JSON and ``--out`` are written first, then one line on stderr naming
+the worst quantity); 2 bad input or no ccx.
+"""
 
 from __future__ import annotations
 
+import sys
 from typing import Annotated
 
 import typer
@@ -20,10 +26,12 @@ from granucol.cli.common import (
     print_each_written,
     resolve_case,
 )
-from granucol.cli.export import PenaltyOption, WedgeCorrectionOption
+from granucol.cli.export import ContactOption, PenaltyOption, WedgeCorrectionOption, check_contact
 from granucol.errors import InputError
 
 verify_app = command_group("verify", "Compare granucol with independent solvers.")
+#: exit code of ``verify calculix`` when a difference exceeds ``--tolerance``
+EXIT_DIFFERENCE = 4
 
 
 @verify_app.command("calculix")
@@ -42,9 +50,22 @@ def calculix_command(
     stick: Annotated[
         float, typer.Option("--stick", help="ccx stick slope, in units of the normal penalty.")
     ] = 1.0e-2,
+    tolerance: Annotated[
+        float, typer.Option("--tolerance", help="Largest relative difference accepted; beyond "
+                            "it the command exits with code 4 (after writing its results).")
+    ] = 5.0e-4,
+    contact_kind: ContactOption = "node-to-surface",
+    path: Annotated[
+        str, typer.Option("--path", help="Mobilization deck: proportional (all ramped) or "
+                          "granucol (support held, platen pushed; use surface-to-surface).")
+    ] = "proportional",
 ) -> None:
-    """Run ccx on the elastic problems and compare (small meshes unless [mesh] sets them)."""
-    from granucol.export import ContactSettings
+    """Run ccx on the elastic problems and compare (small meshes unless [mesh] sets them).
+
+    Exit code 4 when a relative difference exceeds --tolerance (default 5e-4, the
+    tests' bound), 2 for bad input or a missing ccx, 0 otherwise.
+    """
+    from granucol.export import PATHS, ContactSettings
     from granucol.io import write_json
     from granucol.validation.calculix import DEFAULT_MESHES, ccx_executable, verify
 
@@ -55,20 +76,31 @@ def calculix_command(
                              field="--problem")
     if not (penalty > 0 and stick > 0):
         raise InputError("must be > 0", field="--penalty" if not penalty > 0 else "--stick")
+    if not tolerance > 0:
+        raise InputError(f"must be > 0, got {tolerance:g}", field="--tolerance")
+    if path not in PATHS:
+        raise InputError(f"must be {' or '.join(PATHS)}, got {path!r}", field="--path")
+    check_contact(contact_kind)
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     exe = ccx_executable()
     contact = ContactSettings(normal_factor=penalty, stick_factor=stick,
-                              wedge_correction=wedge_correction)
+                              wedge_correction=wedge_correction, kind=contact_kind)
     try:
         with option_names({"problems": "--problem", "contact": "--penalty"}):
-            results = verify(c, problems, contact)
+            results = verify(c, problems, contact, path=path)
     except RuntimeError as exc:
         raise InputError(str(exc), field="ccx") from None
     comparisons = [x.to_dict() for r in results for x in r.comparisons]
+    worst = max(comparisons, key=lambda x: x["relative_difference"])
+    passed = worst["relative_difference"] <= tolerance
     payload = {
         "comparisons": comparisons,
-        "max_relative_difference": max(x["relative_difference"] for x in comparisons),
+        "max_relative_difference": worst["relative_difference"],
+        "tolerance": tolerance,
+        "passed": passed,
+        "contact": contact_kind,
+        "path": path,
         "wedge_correction": wedge_correction,
         "ccx": exe,
         "case": c.name,
@@ -95,3 +127,7 @@ def calculix_command(
         print_each_written(con, outputs)
 
     emit(payload, as_json, render)
+    if not passed:
+        sys.stderr.write(f"error: {worst['quantity']}: relative difference "
+                         f"{worst['relative_difference']:.3g} exceeds --tolerance {tolerance:g}\n")
+        raise typer.Exit(EXIT_DIFFERENCE)

@@ -23,8 +23,14 @@ the axis) on a ``*RIGID BODY`` whose reference node is held; hard contact
 R <= r <= R + h on nodes of their own, every node held (a fixed element
 layer); linear penalty contact (``*SURFACE BEHAVIOR,
 PRESSURE-OVERCLOSURE=LINEAR``) and penalty friction (stick slope),
-node-to-surface with the column's wall as slave. Both: ``*SURFACE
-INTERACTION`` with ``*FRICTION`` mu.
+node-to-surface (or, ``ContactSettings(kind="surface-to-surface")``,
+surface-to-surface) with the column's wall as slave. Both: ``*SURFACE
+INTERACTION`` with ``*FRICTION`` mu. The tube reaches 10 % of L plus the
+platen travel beyond both ends (:func:`tube_overhang`), so a column pushed by
+the whole travel still slides on it.
+
+Elements: CAX4 (``mesh.integration=full``, 2 x 2 Gauss points as granucol) or
+CAX4R (``reduced``: one point; the solvers add hourglass control).
 
 The wedge correction (CalculiX). CalculiX expands each axisymmetric element
 into a 2-degree wedge of 3D elements whose flat wall facets are 1/cos(1 deg)
@@ -58,6 +64,8 @@ from granucol.export.inp import Deck
 from granucol.export.materials import STANDARD_GRAVITY, write_material
 
 DIALECTS = ("abaqus", "calculix")
+#: CalculiX contact pair types (``*CONTACT PAIR, TYPE=...``)
+CONTACT_KINDS = ("node-to-surface", "surface-to-surface")
 WEDGE_HALF_ANGLE = 1.0  # deg: CalculiX expands axisymmetric elements into a 2-degree wedge
 #: CCW (x = r, y = L - z) corner order of granucol's Q4 nodes
 CAX4_ORDER = (3, 2, 1, 0)
@@ -78,6 +86,12 @@ class ContactSettings:
     normal_factor: float = 1.0e4
     stick_factor: float = 1.0e-2
     wedge_correction: bool = True
+    kind: str = "node-to-surface"
+
+    def __post_init__(self) -> None:
+        if self.kind not in CONTACT_KINDS:
+            raise InputError(f"must be {' or '.join(CONTACT_KINDS)}, got {self.kind!r}",
+                             field="contact")
 
     def resolve(self, E: float, h_wall: float) -> tuple[float, float]:
         kn = self.normal_stiffness or self.normal_factor * E / h_wall
@@ -135,7 +149,12 @@ def write_problem(
     info: dict[str, Any] = {}
     d = Deck()
     _write_heading(d, title, dialect, comments or [])
-    _write_mesh(d, problem.mesh)
+    element = element_type(problem.mesh)
+    if element == "CAX4R":
+        notes.append("mesh.integration=reduced: CAX4R (one point; ABAQUS and CalculiX add "
+                     "hourglass control, granucol's one-point Q4 has none)")
+        d.comment(notes[-1])
+    _write_mesh(d, problem.mesh, element)
     d.keyword("SOLID SECTION", elset="COLUMN", material="GRANULAR")
     d.data(1.0)
     note = write_material(d, "GRANULAR", material, model, dialect, problem.body_force)
@@ -143,10 +162,13 @@ def write_problem(
         notes.append(note)
     held, rough = _write_face_sets(d, problem)
     if problem.wall is not None:
+        overhang = tube_overhang(problem)
+        info["tube_overhang"] = overhang
         if dialect == "abaqus":
-            info.update(_write_abaqus_tube(d, problem))
+            info.update(_write_abaqus_tube(d, problem, overhang))
         else:
-            tube = _write_calculix_tube(d, problem, material, contact or ContactSettings())
+            tube = _write_calculix_tube(d, problem, material, contact or ContactSettings(),
+                                        overhang)
             info.update(tube)
             notes.append(_calculix_contact_note(float(problem.wall.mu), tube))
     _write_model_boundaries(d, held, rough)
@@ -154,6 +176,27 @@ def write_problem(
     mesh = problem.mesh
     return ExportedDeck(text=d.text(), problem=title, dialect=dialect, n_nodes=mesh.n_nodes,
                         n_elements=mesh.n_elements, notes=notes, info=info)
+
+
+def element_type(mesh: Any) -> str:
+    """CAX4 (full 2 x 2 Gauss points) or CAX4R (``mesh.integration=reduced``, one point)."""
+    return "CAX4R" if mesh.rule.integration == "reduced" else "CAX4"
+
+
+def platen_travel(problem: Any) -> float:
+    """Largest prescribed axial displacement of a face (mm): how far the column can slide."""
+    return max((abs(float(face.displacement)) for face in (problem.top, problem.bottom)
+                if face.holds_uz), default=0.0)
+
+
+def tube_overhang(problem: Any) -> float:
+    """How far the rigid tube reaches beyond each end of the column (mm).
+
+    10 % of L plus the platen travel: a column that slides by the whole travel
+    stays on the tube (beyond its end a node has nothing to press on and the
+    deck would silently lose wall friction).
+    """
+    return 0.1 * problem.mesh.length + platen_travel(problem)
 
 
 def _check_exportable(problem: Any, dialect: str) -> None:
@@ -180,15 +223,15 @@ def _write_heading(d: Deck, title: str, dialect: str, comments: list[str]) -> No
         d.comment(text)
 
 
-def _write_mesh(d: Deck, mesh: Any) -> None:
-    """Nodes (x = r, y = L - z), CAX4 elements and the node, element and surface sets."""
+def _write_mesh(d: Deck, mesh: Any, element: str = "CAX4") -> None:
+    """Nodes (x = r, y = L - z), CAX4 (or CAX4R) elements and the node, element and surface sets."""
     nn, ne = mesh.n_nodes, mesh.n_elements
     x = mesh.nodes[:, 0]
     y = mesh.length - mesh.nodes[:, 1]
     d.keyword("NODE", nset="ALLNODES")
     d.rows((i + 1, x[i], y[i]) for i in range(nn))
     conn = mesh.elements[:, list(CAX4_ORDER)] + 1
-    d.keyword("ELEMENT", type="CAX4", elset="COLUMN")
+    d.keyword("ELEMENT", type=element, elset="COLUMN")
     d.rows((e + 1, *conn[e]) for e in range(ne))
     row = np.arange(ne) // mesh.nr
     col = np.arange(ne) % mesh.nr
@@ -233,8 +276,11 @@ def _write_face_sets(d: Deck, problem: Any) -> tuple[bool, bool]:
     return bool(held_corner), bool(rough_nodes)
 
 
-def _write_abaqus_tube(d: Deck, problem: Any) -> dict[str, Any]:
-    """An analytical rigid surface at r = R on a held rigid body, hard contact with friction."""
+def _write_abaqus_tube(d: Deck, problem: Any, overhang: float) -> dict[str, Any]:
+    """An analytical rigid surface at r = R on a held rigid body, hard contact with friction.
+
+    The surface reaches ``overhang`` beyond both ends (:func:`tube_overhang`).
+    """
     mesh = problem.mesh
     L, R = mesh.length, mesh.radius
     mu = float(problem.wall.mu)
@@ -243,8 +289,8 @@ def _write_abaqus_tube(d: Deck, problem: Any) -> dict[str, Any]:
     d.keyword("NODE", nset="TUBE_REF")
     d.data(ref, R, 0.5 * L)
     d.keyword("SURFACE", type="SEGMENTS", name="TUBE")
-    d.data("START", R, -0.1 * L)
-    d.data("LINE", R, 1.1 * L)
+    d.data("START", R, -overhang)
+    d.data("LINE", R, L + overhang)
     d.keyword("RIGID BODY", analytical_surface="TUBE", ref_node=ref)
     d.keyword("SURFACE INTERACTION", name="WALL_FRICTION")
     if mu > 0:
@@ -259,7 +305,7 @@ def _write_abaqus_tube(d: Deck, problem: Any) -> dict[str, Any]:
 
 
 def _write_calculix_tube(
-    d: Deck, problem: Any, material: Any, contact: ContactSettings
+    d: Deck, problem: Any, material: Any, contact: ContactSettings, overhang: float
 ) -> dict[str, Any]:
     """A fixed CAX4 layer outside r = R and penalty contact with (wedge-corrected) friction."""
     mesh = problem.mesh
@@ -268,7 +314,7 @@ def _write_calculix_tube(
     wedge = math.cos(math.radians(WEDGE_HALF_ANGLE)) if contact.wedge_correction else 1.0
     mu_written = mu * wedge
     width = 0.1 * mesh.radius
-    _write_tube_layer(d, mesh, width, material.E, bool(problem.body_force))
+    _write_tube_layer(d, mesh, width, material.E, bool(problem.body_force), overhang)
     d.keyword("SURFACE INTERACTION", name="WALL_FRICTION")
     d.keyword("SURFACE BEHAVIOR", pressure__overclosure="LINEAR")
     d.data(kn)
@@ -278,19 +324,23 @@ def _write_calculix_tube(
     if mu > 0:  # CalculiX rejects a zero friction coefficient: frictionless then
         d.keyword("FRICTION")
         d.data(mu_written, kt)
-    d.keyword("CONTACT PAIR", interaction="WALL_FRICTION", type="NODE TO SURFACE")
+    d.keyword("CONTACT PAIR", interaction="WALL_FRICTION",
+              type=contact.kind.upper().replace("-", " "))
     d.data("WALL", "TUBE")
     d.keyword("BOUNDARY")
     d.data("TUBE_NODES", 1, 2)
     return {"mu_written": mu_written, "normal_stiffness": kn, "stick_slope": kt,
-            "wedge_correction": contact.wedge_correction, "tube_width": width}
+            "wedge_correction": contact.wedge_correction, "tube_width": width,
+            "contact": contact.kind}
 
 
-def _write_tube_layer(d: Deck, mesh: Any, width: float, E: float, weighted: bool) -> None:
-    """The CalculiX tube: CAX4 elements R <= r <= R + width on nodes of their own, surface S4."""
+def _write_tube_layer(d: Deck, mesh: Any, width: float, E: float, weighted: bool,
+                      overhang: float) -> None:
+    """The CalculiX tube: CAX4 elements R <= r <= R + width on nodes of their own, surface S4.
+
+    The layer reaches ``overhang`` beyond both ends (:func:`tube_overhang`).
+    """
     L, R = mesh.length, mesh.radius
-    # the layer reaches 10 % of L beyond both ends: a sliding column stays on it
-    overhang = 0.1 * L
     yl = np.concatenate([[L + overhang], L - mesh.z_lines, [-overhang]])
     nz = yl.size
     inner = mesh.n_nodes + 1 + np.arange(nz)
@@ -323,8 +373,9 @@ def _calculix_contact_note(mu: float, tube: dict[str, Any]) -> str:
     mu_written = tube["mu_written"]
     wedge = (f"; wedge correction mu = {mu:g} cos(1 deg) = {mu_written:.6g}"
              if tube["wedge_correction"] and mu else "")
-    return (f"CalculiX penalty contact: normal {tube['normal_stiffness']:.4g} N/mm^3, "
-            f"stick slope {tube['stick_slope']:.4g} N/mm^3" + wedge)
+    return (f"CalculiX {tube['contact']} penalty contact: normal "
+            f"{tube['normal_stiffness']:.4g} N/mm^3, stick slope "
+            f"{tube['stick_slope']:.4g} N/mm^3" + wedge)
 
 
 def _write_model_boundaries(d: Deck, held_corners: bool, rough: bool) -> None:

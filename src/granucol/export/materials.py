@@ -36,8 +36,10 @@ cap flow on the shear surface is always non-dilatant (its flow potential on
 the cone is an ellipse), a difference stated in docs/verification.md.
 
 CalculiX 2.20 has neither Drucker-Prager nor cap plasticity (only Mises
-plasticity, deformation plasticity and user materials): its cards are the
-elastic part only, with a comment saying so.
+plasticity, deformation plasticity and user materials): such a model is
+refused (:func:`check_dialect`); the export writes its elastic part only when
+asked (``substitute_elastic``, CLI ``--substitute-elastic``), with a comment
+saying so.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from granucol.errors import InputError
 from granucol.export.inp import Deck
 
 SQRT3 = math.sqrt(3.0)
@@ -116,15 +119,40 @@ def density(unit_weight: float) -> float:
     return unit_weight / STANDARD_GRAVITY
 
 
+#: material models each dialect can write
+DIALECT_MODELS = {"abaqus": ("elastic", "drucker-prager", "cap", "cap-thesis"),
+                  "calculix": ("elastic",)}
+
+
+def substitution_note(model: str) -> str:
+    """The note of a deck whose material is the elastic part of ``model`` (CalculiX)."""
+    return (f"CalculiX has no Drucker-Prager or cap plasticity: material model '{model}' "
+            "exported as its elastic part only (--substitute-elastic)")
+
+
+def check_dialect(model: str, dialect: str, substitute_elastic: bool = False) -> str:
+    """The model the deck writes: ``model``, or ``elastic`` where the dialect lacks it and
+    ``substitute_elastic`` asks for its elastic part; else an :class:`InputError`."""
+    if model in DIALECT_MODELS.get(dialect, (model,)):
+        return model
+    if substitute_elastic:
+        return "elastic"
+    raise InputError(
+        f"CalculiX has no '{model}' material (no Drucker-Prager, no cap): export with "
+        "--set material.model=elastic, or --substitute-elastic to write its elastic part",
+        field="material.model")
+
+
 def write_material(deck: Deck, name: str, material: Any, model: str, dialect: str,
                    unit_weight: float) -> str | None:
     """``*MATERIAL`` cards of the case's material (``case.material``) under ``model``.
 
-    Returns a note when the dialect cannot express the model (CalculiX: no cap,
-    no Drucker-Prager), else None.
+    A model the dialect cannot express (CalculiX: no cap, no Drucker-Prager)
+    raises :class:`InputError` (:func:`check_dialect`). Returns None.
     """
     from granucol.constitutive import drucker_prager_constants
 
+    check_dialect(model, dialect)
     deck.keyword("MATERIAL", name=name)
     deck.keyword("ELASTIC")
     deck.data(material.E, material.nu)
@@ -133,11 +161,6 @@ def write_material(deck: Deck, name: str, material: Any, model: str, dialect: st
         deck.data(density(unit_weight))
     if model == "elastic":
         return None
-    if dialect == "calculix":
-        note = (f"CalculiX has no Drucker-Prager or cap plasticity: material model '{model}' "
-                "exported as its elastic part only")
-        deck.comment(note)
-        return note
     alpha, k = drucker_prager_constants(material.phi_rad, material.cohesion, material.dp_matching)
     if model == "drucker-prager":
         dp = drucker_prager_cards(alpha, k)

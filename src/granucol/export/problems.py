@@ -16,6 +16,14 @@ For a weightless elastic column with Coulomb friction the problem is
 positively homogeneous in the loads, so along that path the column slides
 from the start and the loaded-end force at the end of the step is the
 mobilization force of the full support (``verify calculix`` compares it).
+With surface-to-surface contact (``ContactSettings(kind="surface-to-surface")``)
+CalculiX converges on granucol's path too.
+
+The platen travel (:func:`mobilization_travel`) follows the material the
+deck writes: a cap case written as elastic (``substitute_elastic``) travels 3
+times the elastic shortening, not the cap's compaction. The load history
+(``history.preload``, ``history.bottom = "free"``) is not written: a case that
+sets it is refused (:func:`check_history`).
 """
 
 from __future__ import annotations
@@ -40,6 +48,18 @@ def _model(case: Any, model: str | None) -> str:
     if name not in MATERIAL_MODELS:
         raise InputError(f"must be one of {', '.join(MATERIAL_MODELS)}", field="model")
     return name
+
+
+def check_history(case: Any) -> None:
+    """Refuse a load history the mobilization deck does not write (one step, no preload)."""
+    h = case.history
+    if h.preload > 0:
+        raise InputError("the mobilization deck has no load history (one push from the "
+                         f"unloaded column), got {h.preload:g} MPa: set history.preload=0",
+                         field="history.preload")
+    if h.bottom != "support":
+        raise InputError("the mobilization deck holds loading.support at the far end, got "
+                         f"{h.bottom!r}: set history.bottom=support", field="history.bottom")
 
 
 def mobilization_problem(case: Any, displacement: float, rough_platen: bool = False,
@@ -95,20 +115,30 @@ def export_problem(
     top_rough: bool = True,
     path: str | None = None,
     contact: ContactSettings | None = None,
+    substitute_elastic: bool = False,
 ) -> ExportedDeck:
     """The deck of one of :data:`PROBLEMS` for a case (CLI: ``granucol fem export``).
 
     ``model`` defaults to the case's (long-column: always elastic, as granucol
     runs it); ``length``/``displacement``/``steps`` as the ``granucol fem``
     commands; ``path`` (mobilization only) defaults to ``granucol`` for ABAQUS
-    and ``proportional`` for CalculiX (module docstring).
+    and ``proportional`` for CalculiX (module docstring). A model the dialect
+    lacks (CalculiX: cap, Drucker-Prager) raises :class:`InputError` naming
+    ``material.model`` unless ``substitute_elastic`` asks for its elastic part.
     """
+    from granucol.export.materials import check_dialect, substitution_note
     from granucol.fem import problems as fp
 
     if problem not in PROBLEMS:
         raise InputError(f"must be one of {', '.join(PROBLEMS)}, got {problem!r}",
                          field="PROBLEM")
     comments = [f"case '{case.name}': {case.description}".rstrip(": ")]
+    asked = None
+    if problem != "long-column":
+        asked = _model(case, model)
+        written = check_dialect(asked, dialect, substitute_elastic)
+        if written != asked:
+            comments.append(substitution_note(asked))
     if problem == "long-column":
         setup = fp.long_column(case, length=length or fp.LONG_COLUMN_LENGTH, top_rough=top_rough)
         name = "elastic"
@@ -117,7 +147,7 @@ def export_problem(
         title = "granucol long-column (thesis 6.1.2)"
         prob = setup.problem
     elif problem == "uniaxial-strain":
-        name = _model(case, model)
+        name = written
         setup = fp.uniaxial_strain(
             case, model=name, length=length or fp.UNIAXIAL_LENGTH,
             displacement=displacement or fp.UNIAXIAL_DISPLACEMENT, steps=steps,
@@ -128,7 +158,8 @@ def export_problem(
         title = "granucol uniaxial-strain (thesis 6.2.1)"
         prob = setup.problem
     else:
-        name = _model(case, model)
+        check_history(case)
+        name = written
         if name != case.material.model:
             case = case.with_overrides({"material.model": name})
         chosen = path or ("proportional" if dialect == "calculix" else "granucol")
@@ -148,6 +179,9 @@ def export_problem(
                          comments)
     deck.problem = problem
     deck.info["model"] = name
+    if asked is not None and asked != name:
+        deck.notes.insert(0, substitution_note(asked))
+        deck.info["model_asked"] = asked
     if problem == "mobilization":
         deck.info.update(path=chosen, displacement=travel)
     return deck

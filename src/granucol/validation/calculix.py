@@ -25,7 +25,16 @@ so both sides are measured identically:
 
 The comparisons are relative differences ``|calculix - granucol| / |granucol|``;
 for profiles, the largest difference over the profile divided by the largest
-granucol magnitude, with the values at that place.
+granucol magnitude, with the values at that place. The denominator is never
+below :data:`FLOOR` times the problem's load (its applied stress, or that
+stress times the section for a force): a quantity granucol finds zero or nearly
+(the wall friction with mu = 0, the wall shear of a one-element mesh) is
+compared with the load, not with round-off.
+
+Gravity. ccx's printed reaction of a held face (``*NODE PRINT, RF``) is the
+internal force of its nodes, which includes the nodal gravity load of the
+adjoining half row (:func:`gravity_at_face`): granucol's reaction is that
+minus the load, so the comparison subtracts it.
 """
 
 from __future__ import annotations
@@ -54,6 +63,10 @@ CCX_POINT_OF_GAUSS = np.array([2, 3, 0, 1])
 #: small default meshes of the verification (ccx is slower and needs far more memory)
 DEFAULT_MESHES = {"long-column": (8, 70), "uniaxial-strain": (10, 12), "mobilization": (12, 20)}
 DEFAULT_LONG_COLUMN_LENGTH = 350.0
+#: largest relative difference ``verify calculix`` accepts (``--tolerance``; the tests' bound)
+TOLERANCE = 5.0e-4
+#: smallest denominator of a relative difference, as a fraction of the problem's load
+FLOOR = 1.0e-2
 
 
 class CalculixMissing(InputError):
@@ -206,16 +219,34 @@ class Comparison:
                 "note": self.note}
 
 
-def _scalar(name: str, g: float, c: float, unit: str, note: str = "") -> Comparison:
-    return Comparison(name, float(g), float(c), float(abs(c - g) / max(abs(g), 1e-300)), unit,
-                      note)
+def _scalar(name: str, g: float, c: float, unit: str, note: str = "",
+            scale: float = 0.0) -> Comparison:
+    """``|c - g| / max(|g|, FLOOR scale)`` (``scale``: the problem's load in this unit)."""
+    den = max(abs(g), FLOOR * abs(scale), 1e-300)
+    return Comparison(name, float(g), float(c), float(abs(c - g) / den), unit, note)
 
 
-def _profile(name: str, g: np.ndarray, c: np.ndarray, unit: str, note: str) -> Comparison:
+def _profile(name: str, g: np.ndarray, c: np.ndarray, unit: str, note: str,
+             scale: float = 0.0) -> Comparison:
     d = np.abs(c - g)
     k = int(np.argmax(d))
-    return Comparison(name, float(g[k]), float(c[k]),
-                      float(d[k] / max(float(np.max(np.abs(g))), 1e-300)), unit, note)
+    den = max(float(np.max(np.abs(g))), FLOOR * abs(scale), 1e-300)
+    return Comparison(name, float(g[k]), float(c[k]), float(d[k] / den), unit, note)
+
+
+def gravity_at_face(mesh: Any, unit_weight: float, face: str) -> float:
+    """Nodal gravity load (N, full ring, downward) on the nodes of the ``top`` or ``bottom`` face.
+
+    For the consistent load of a bilinear element on a rectangle in (r, z) the
+    shape functions of one edge's two nodes sum to (1 -+ eta) / 2 whatever r, so
+    that edge's nodes carry exactly half the weight of the element's ring:
+    gamma pi R^2 h / 2 for the row of height h next to the face.
+    """
+    if not unit_weight:
+        return 0.0
+    z = np.asarray(mesh.z_lines, dtype=float)
+    h = z[1] - z[0] if face == "top" else z[-1] - z[-2]
+    return float(unit_weight * np.pi * mesh.radius**2 * h / 2.0)
 
 
 @dataclass
@@ -237,6 +268,9 @@ def _elastic_case(case: Any, problem: str, mesh: tuple[int, int] | None) -> Any:
         over["mesh.nz"] = nz
     if case.mesh.element != "q4":
         raise InputError("the CalculiX comparison uses q4 (CAX4) meshes", field="mesh.element")
+    if case.mesh.integration != "full":
+        raise InputError("the CalculiX comparison uses full integration (CAX4, 2 x 2 points): "
+                         "set mesh.integration=full", field="mesh.integration")
     return case.with_overrides(over)
 
 
@@ -270,6 +304,16 @@ def _total_y(blocks: list[DatBlock], set_: str) -> float:
     return float(last_block(blocks, "total force", set_).rows[0, 1]) * WEDGE_FORCE_FACTOR
 
 
+def face_reaction_y(blocks: list[DatBlock], set_: str, mesh: Any, unit_weight: float) -> float:
+    """ccx's reaction (N, full ring, +y) on a held face less the nodal gravity load there.
+
+    ccx prints the internal force, R + f_gravity with f_gravity = -G in y
+    (:func:`gravity_at_face`), so R = RF + G.
+    """
+    face = "top" if set_.upper() == "TOP" else "bottom"
+    return _total_y(blocks, set_) + gravity_at_face(mesh, unit_weight, face)
+
+
 def compare_static(case: Any, problem: str, contact: ContactSettings,
                    mesh: tuple[int, int] | None = None, keep: Path | None = None,
                    length: float | None = None) -> ProblemComparison:
@@ -301,39 +345,51 @@ def compare_static(case: Any, problem: str, contact: ContactSettings,
     wall_g = _wall_stresses(system, step.state.stress)
     wall_c = _wall_stresses(system, stress_c)
     tube = last_block(blocks, "total force", "TUBE_INNER").rows[0] * WEDGE_FORCE_FACTOR
-    area = np.pi * system.mesh.radius**2
+    mesh_ = system.mesh
+    area = np.pi * mesh_.radius**2
+    gamma = float(c.material.unit_weight)
+    load = abs(step.reactions["top"]) / area  # MPa: the surcharge, or the platen's stress
     p = problem
     out = [
         _profile(f"{p}: section mean sigma_z", sec_g["sigma_z_mean"], sec_c["sigma_z_mean"],
-                 "MPa", "Gauss-point rows, worst row"),
+                 "MPa", "Gauss-point rows, worst row", load),
         _profile(f"{p}: wall sigma_r", wall_g["sigma_r"], wall_c["sigma_r"], "MPa",
-                 "wall nodes (nodal stress recovery), worst node over the largest"),
+                 "wall nodes (nodal stress recovery), worst node over the largest", load),
         _profile(f"{p}: wall tau", wall_g["tau"], wall_c["tau"], "MPa",
-                 "wall nodes (nodal stress recovery), worst node over the largest"),
+                 "wall nodes (nodal stress recovery), worst node over the largest", load),
         _scalar(f"{p}: wall normal force", wall_total(system, step, "normal"), -tube[0], "N",
-                "granucol: contact forces; ccx: reaction of the held tube layer"),
+                "granucol: contact forces; ccx: reaction of the held tube layer", load * area),
         _scalar(f"{p}: wall friction force", wall_total(system, step, "friction"), tube[1], "N",
-                "upward on the column"),
+                "upward on the column", load * area),
         _scalar(f"{p}: bottom reaction / area", step.reactions["bottom"] / area,
-                _total_y(blocks, "BOTTOM") / area, "MPa"),
+                face_reaction_y(blocks, "BOTTOM", mesh_, gamma) / area, "MPa",
+                "ccx: RF less the nodal gravity load of the face" if gamma else "", load),
     ]
     if problem == "uniaxial-strain":
         out.append(_scalar(f"{p}: loading-end sigma_z mean", step.reactions["top"] / area,
-                           -_total_y(blocks, "TOP") / area, "MPa"))
+                           -face_reaction_y(blocks, "TOP", mesh_, gamma) / area, "MPa",
+                           scale=load))
     mesh_used = (system.mesh.nr, system.mesh.nz)
     return ProblemComparison(problem, out, seconds_g, run.seconds, mesh_used, deck.info)
 
 
 def compare_mobilization(case: Any, contact: ContactSettings, mesh: tuple[int, int] | None = None,
-                         keep: Path | None = None, steps: int = 20) -> ProblemComparison:
-    """Elastic mobilization force: granucol's platen onset against ccx's proportional ramp."""
-    from granucol.mobilization import fem_mobilization
+                         keep: Path | None = None, steps: int = 20,
+                         path: str = "proportional") -> ProblemComparison:
+    """Elastic mobilization force: granucol's platen onset against ccx's end-of-step force.
+
+    ``path="proportional"``: support, weight and platen ramped together (the
+    CalculiX default); ``"granucol"``: support held, platen pushed past the
+    onset (converges with ``contact.kind="surface-to-surface"``).
+    """
+    from granucol.fem.problems import mesh_from_case
+    from granucol.mobilization import MOBILIZATION_MESH, fem_mobilization
 
     c = _elastic_case(case, "mobilization", mesh)
     start = time.perf_counter()
     g = fem_mobilization(c)
     seconds_g = time.perf_counter() - start
-    deck = export_problem(c, "mobilization", "calculix", model="elastic", path="proportional",
+    deck = export_problem(c, "mobilization", "calculix", model="elastic", path=path,
                           steps=steps, contact=contact)
     run = run_ccx(deck.text, keep=keep)
     blocks = parse_dat(run.dat)
@@ -342,10 +398,13 @@ def compare_mobilization(case: Any, contact: ContactSettings, mesh: tuple[int, i
     area = np.pi * c.column.radius**2
     loaded = "TOP" if c.loading.direction == "down" else "BOTTOM"
     sign = -1.0 if loaded == "TOP" else 1.0
-    sigma_c = sign * _total_y(blocks, loaded) / area
+    mesh_ = mesh_from_case(c, c.column.length, MOBILIZATION_MESH)
+    sigma_c = sign * face_reaction_y(blocks, loaded, mesh_, float(c.material.unit_weight)) / area
+    end = ("the proportional ramp" if path == "proportional"
+           else "the platen's travel, support held")
     out = [_scalar("mobilization: sigma_load (F_mob / area)", g.sigma_load, sigma_c, "MPa",
-                   "granucol: onset of sliding (platen, support held); ccx: end of the "
-                   "proportional ramp")]
+                   f"granucol: onset of sliding (platen, support held); ccx: end of {end}",
+                   c.loading.support)]
     mesh_used = (g.mesh[0], g.mesh[1])
     return ProblemComparison("mobilization", out, seconds_g, run.seconds, mesh_used, deck.info)
 
@@ -353,8 +412,11 @@ def compare_mobilization(case: Any, contact: ContactSettings, mesh: tuple[int, i
 def verify(case: Any, problems: tuple[str, ...] = ("long-column", "mobilization"),
            contact: ContactSettings | None = None,
            meshes: dict[str, tuple[int, int]] | None = None,
-           keep: Path | None = None) -> list[ProblemComparison]:
-    """Run every requested comparison (raises :class:`CalculixMissing` without ccx)."""
+           keep: Path | None = None, path: str = "proportional") -> list[ProblemComparison]:
+    """Run every requested comparison (raises :class:`CalculixMissing` without ccx).
+
+    ``path``: the mobilization deck's loading path (:func:`compare_mobilization`).
+    """
     ccx_executable()
     contact = contact or ContactSettings()
     out = []
@@ -362,7 +424,7 @@ def verify(case: Any, problems: tuple[str, ...] = ("long-column", "mobilization"
         m = (meshes or {}).get(p)
         folder = keep / p if keep is not None else None
         if p == "mobilization":
-            out.append(compare_mobilization(case, contact, m, folder))
+            out.append(compare_mobilization(case, contact, m, folder, path=path))
         elif p in ("long-column", "uniaxial-strain"):
             out.append(compare_static(case, p, contact, m, folder))
         else:
