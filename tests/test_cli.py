@@ -378,3 +378,78 @@ def test_mobilize_fit_at_one_length_prints_no_rank_warning(cli, tmp_path):
     support = 8.836 / (math.pi * 37.5**2)
     log_ratio = sum(math.log(v / support) for v in (0.008986, 0.006521, 0.0071)) / 3
     assert data["mu_K"] == pytest.approx(log_ratio * 37.5 / (2 * 75), rel=1e-6)
+
+
+# ------------------------------------------------------------- design-spring: a short spring
+R_REF, L_REF, MU_REF, K_REF = 37.5, 150.0, 0.36, 0.32 / 0.68  # the reference case (weightless)
+AREA_REF = math.pi * R_REF**2
+#: the top stress that keeps sigma_z >= 10 kPa at z = L: Janssen's sigma_z(L) = s0 exp(-a L)
+A_REF = 2 * MU_REF * K_REF / R_REF
+REQUIRED_REF = 0.01 * math.exp(A_REF * L_REF)
+
+
+@pytest.mark.parametrize(("factor", "fraction", "words"), [
+    (1.0, 0.5, "below the required"),
+    (2.0, 0.9, "below the required"),
+    (2.0, 1.5, "of safety factor 2"),  # enough for the column, short of the factor
+])
+def test_design_spring_warns_when_the_spring_force_is_short(cli, factor, fraction, words):
+    force = fraction * REQUIRED_REF * AREA_REF
+    code, out, err = cli("design-spring", "--spring-force", f"{force!r} N",
+                         "--safety-factor", str(factor), "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["force_required"] == pytest.approx(REQUIRED_REF * AREA_REF, rel=1e-12)
+    [warning] = data["warnings"]
+    assert "--spring-force" in warning and words in warning
+    assert err.strip().splitlines() == ["warning: " + warning]
+    # physics: the length kept at 10 kPa is where Janssen's profile under the spring's top
+    # stress (divided by the factor) falls to 10 kPa, short of L
+    top = force / factor / AREA_REF
+    kept = math.log(top / 0.01) / A_REF
+    assert data["compressed_length"] == pytest.approx(kept, rel=1e-9)
+    assert 0 < data["compressed_length"] < L_REF
+    assert f"{data['compressed_length']:.6g} mm of L = 150 mm" in warning
+
+
+@pytest.mark.parametrize("factor", [1.0, 1.5])
+def test_design_spring_is_silent_for_a_spring_that_holds(cli, factor):
+    force = 1.001 * factor * REQUIRED_REF * AREA_REF
+    code, out, err = cli("design-spring", "--spring-force", f"{force!r} N",
+                         "--safety-factor", str(factor), "--json")
+    assert code == 0 and err == ""
+    data = json.loads(out)
+    assert data["warnings"] == []
+    # sigma_z(L) under the spring (with the factor taken off) is at or above 10 kPa
+    assert force / factor / AREA_REF * math.exp(-A_REF * L_REF) >= 0.01
+    assert data["compressed_length"] >= L_REF
+
+
+def test_design_spring_lists_the_rough_wall_warning_too(cli):
+    code, out, err = cli("design-spring", "--set", "wall.mu=0.9", "--spring-force", "1 N",
+                         "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert data["wall_regime"] == "internal-shear" and len(data["warnings"]) == 2
+    assert err.strip().splitlines() == ["warning: " + w for w in data["warnings"]]
+
+
+def test_design_spring_human_output_says_short_of_l(cli):
+    code, out, err = cli("design-spring", "--spring-force", "100 N")
+    assert code == 0 and "(short of L)" in out
+    assert err.startswith("warning: --spring-force 100 N is below the required")
+
+
+@pytest.mark.parametrize(("args", "field", "words"), [
+    (["--spring-force", "-5 N"], "--spring-force", ">= 0"),
+    (["--spring-force", "5 mm"], "--spring-force", "expected a force"),
+    (["--min-stress", "-1 kPa"], "--min-stress", "-0.001 MPa"),
+    (["--min-stress", "1e307 MPa"], "--min-stress", "overflows"),
+    (["--safety-factor", "1e308"], "--safety-factor", "overflows"),
+    (["--safety-factor", "inf"], "--safety-factor", "finite"),
+])
+def test_design_spring_bad_numbers_exit_2(cli, args, field, words):
+    code, out, err = cli("design-spring", *args, "--json")
+    assert code == 2 and out == ""
+    [line] = err.strip().splitlines()
+    assert line.startswith(f"error: {field}:") and words in line

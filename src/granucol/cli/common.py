@@ -92,18 +92,26 @@ def quantity_option(value: str | None, dimension: str, name: str) -> float | Non
         raise InputError(exc.message, field=name) from None
 
 
+def counted(n: int, word: str, plural: str | None = None) -> str:
+    """``n`` and the noun in the number it takes: "1 figure", "0 figures", "2 samples"."""
+    return f"{n} {word if n == 1 else plural or word + 's'}"
+
+
 def warn(message: str) -> None:
     """One warning line on stderr (never on stdout, so --json output stays one object)."""
     sys.stderr.write("warning: " + " ".join(message.split()) + "\n")
 
 
-def wall_regime(case: Case) -> dict[str, Any]:
-    """The wall regime of ``case`` for the JSON, warning on stderr for a rough wall."""
+def wall_regime(case: Case, warnings: list[str] | None = None) -> dict[str, Any]:
+    """The wall regime of ``case`` for the JSON, warning on stderr for a rough wall (and
+    appending the warning to ``warnings``, for a command whose JSON lists them)."""
     from granucol.janssen import wall_regime_of_case
 
     regime = wall_regime_of_case(case)
     if regime.rough_wall:
         warn(regime.warning())
+        if warnings is not None:
+            warnings.append(" ".join(regime.warning().split()))
     return regime.to_dict()
 
 

@@ -22,6 +22,7 @@ from granucol.cli.common import (
     quantity_option,
     resolve_case,
     wall_regime,
+    warn,
 )
 from granucol.errors import InputError
 
@@ -105,6 +106,21 @@ def _write_janssen_outputs(outputs: Outputs, c, ds) -> None:
                   lambda p: save_figure(p, jplots.stress_profile(ds)))
 
 
+def _short_spring(force: float, design, compressed: float) -> list[str]:
+    """The warning for a ``--spring-force`` below the required force (or below the force
+    with the safety factor): the length it keeps at ``--min-stress`` is shorter than L."""
+    if force >= design.force:
+        return []
+    kept = (f"it keeps sigma_z >= {design.min_stress:g} MPa over {compressed:.6g} mm of "
+            f"L = {design.length:g} mm")
+    if force < design.force_required:
+        return [f"--spring-force {force:g} N is below the required {design.force_required:.6g} N"
+                f" ({kept})"]
+    return [f"--spring-force {force:g} N is below the {design.force:.6g} N of safety factor "
+            f"{design.safety_factor:g} (required {design.force_required:.6g} N; with the factor "
+            f"{kept})"]
+
+
 @app.command("design-spring")
 def design_spring_command(
     case: CaseOption = DEFAULT_CASE,
@@ -137,6 +153,7 @@ def design_spring_command(
     column = janssen.column_from_case(c)
     with option_names({"min_stress": "--min-stress", "safety_factor": "--safety-factor"}):
         design = column.spring_design(sigma_min, c.column.length, safety_factor)
+    warnings: list[str] = []  # also on stderr, each as it arises
     payload: dict = {
         "min_stress": design.min_stress,
         "safety_factor": design.safety_factor,
@@ -147,17 +164,21 @@ def design_spring_command(
         "length": design.length,
         "K": column.K,
         "mu": c.wall.mu,
-        **wall_regime(c),
+        **wall_regime(c, warnings),
         "units": {"stress": "MPa", "force": "N", "length": "mm"},
     }
     if spring_force is not None:
         force = quantity_option(spring_force, "force", "--spring-force")
         assert force is not None
-        if force < 0:
-            raise InputError(f"must be >= 0, got {force:g} N", field="--spring-force")
+        if not (force >= 0 and math.isfinite(force)):
+            raise InputError(f"must be finite and >= 0, got {force:g} N", field="--spring-force")
         payload["spring_force"] = force
         payload["compressed_length"] = column.compressed_length(
             force / safety_factor / column.area, sigma_min)
+        for message in _short_spring(force, design, payload["compressed_length"]):
+            warn(message)
+            warnings.append(message)
+    payload["warnings"] = warnings
     if outputs.enabled:
         z = np.linspace(0.0, c.column.length, 201)
         s = column.sigma_z(z, design.top_stress)
@@ -174,8 +195,10 @@ def design_spring_command(
         con.print(f"  with safety factor {safety_factor:g}: {design.top_stress:.6g} MPa "
                   f"= {design.force:.6g} N")
         if "compressed_length" in payload:
-            con.print(f"  a {payload['spring_force']:g} N spring keeps "
-                      f"{payload['compressed_length']:.6g} mm compressed")
+            kept = payload["compressed_length"]
+            short = " (short of L)" if kept < design.length else ""
+            con.print(f"  a {payload['spring_force']:g} N spring keeps {kept:.6g} mm "
+                      f"compressed{short}")
         print_written(outputs)
 
     emit(payload, as_json, render)

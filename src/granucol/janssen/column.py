@@ -138,15 +138,23 @@ class JanssenColumn:
         at z = L), the latter being the mobilization stress with support
         sigma_min.
         """
-        if min_stress < 0:
-            raise InputError(f"must be >= 0, got {min_stress:g}", field="min_stress")
-        if not safety_factor >= 1.0:
-            raise InputError(f"must be >= 1, got {safety_factor:g}", field="safety_factor")
+        if not (min_stress >= 0 and math.isfinite(min_stress)):
+            raise InputError(f"must be finite and >= 0, got {min_stress:g} MPa",
+                             field="min_stress")
+        if not (safety_factor >= 1.0 and math.isfinite(safety_factor)):
+            raise InputError(f"must be finite and >= 1, got {safety_factor:g}",
+                             field="safety_factor")
         if self.is_constant:
             required = max(min_stress, self.mobilization_stress(min_stress, length, "down"))
         else:
             required = self._spring_general(min_stress, length)
         design = safety_factor * required
+        if not math.isfinite(required * self.area):
+            raise InputError(f"the required top force overflows (top stress {required:g} MPa)",
+                             field="min_stress")
+        if not math.isfinite(design * self.area):
+            raise InputError(f"the force with it overflows ({safety_factor:g} x "
+                             f"{required * self.area:g} N)", field="safety_factor")
         return SpringDesign(
             min_stress=min_stress,
             safety_factor=safety_factor,
