@@ -453,3 +453,33 @@ def test_design_spring_bad_numbers_exit_2(cli, args, field, words):
     assert code == 2 and out == ""
     [line] = err.strip().splitlines()
     assert line.startswith(f"error: {field}:") and words in line
+
+
+# ------------------------------------------------------------------ counts: 1 sample, 2 samples
+def test_a_study_of_one_sample_says_one_sample(cli, tmp_path):
+    code, out, err = cli("study", "sweep", "--vary", "column.length=150mm", "--out",
+                         str(tmp_path))
+    assert code == 0, err
+    assert out.splitlines()[0] == "sweep with janssen: 1 sample"
+
+
+@pytest.mark.parametrize(("failed", "last"), [(21, "... and 1 more failed sample (see the CSV)"),
+                                              (23, "... and 3 more failed samples (see the CSV)")])
+def test_failure_lines_count_in_the_number_they_take(failed, last):
+    from granucol.cli.study import failure_lines
+    from granucol.studies import Sample
+
+    class Result:
+        def failures(self):
+            return [(Sample(i, {}, 0), "diverged") for i in range(failed)]
+
+    lines = failure_lines(Result())
+    assert len(lines) == 21 and lines[0] == "sample 0 failed: diverged" and lines[-1] == last
+
+
+def test_counted():
+    from granucol.cli.common import counted
+
+    assert [counted(n, "figure") for n in (0, 1, 2)] == ["0 figures", "1 figure", "2 figures"]
+    assert counted(1, "analysis", "analyses") == "1 analysis"
+    assert counted(3, "analysis", "analyses") == "3 analyses"

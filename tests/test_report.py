@@ -193,3 +193,61 @@ def test_report_dem_without_lammps_exits_2_before_any_section(cli, tmp_path, mon
     code, out, err = cli("report", "--dem", "--quick", "--out", str(tmp_path))
     assert code == 2 and "pip install 'granucol[dem]'" in err
     assert not (tmp_path / "report.html").exists()
+
+
+def _inputs_table(text):
+    import html
+    import re
+
+    part = text.split("<h2>Inputs</h2>")[1].split("<h2>Versions</h2>")[0]
+    return [(html.unescape(k), html.unescape(v))
+            for k, v in re.findall(r"<tr><td>(.*?)</td><td>(.*?)</td></tr>", part)]
+
+
+def test_inputs_table_names_the_mesh_each_fe_section_ran_and_no_python_none(report_file):
+    path, sections = report_file
+    rows = _inputs_table(path.read_text(encoding="utf-8"))
+    assert rows and all(v not in ("None", "[]") for _, v in rows)
+    keys = [k for k, _ in rows]
+    assert "mesh.nr" not in keys and "mesh.nz" not in keys  # unset: each analysis its own
+    meshes = {k.removeprefix("mesh (nr x nz), "): v for k, v in rows
+              if k.startswith("mesh (nr x nz)")}
+    # the quick report's meshes, each as its section ran it and states it in its text
+    assert meshes == {"FEM long elastic column": "10 x 70 Q4",
+                      "FEM uniaxial strain test": "10 x 12 Q4",
+                      "Mobilization force by FEM": "15 x 25 Q4"}
+    assert "10 x 70 Q4" in _section(sections, "FEM long elastic column").text
+    assert "mesh 15 x 25" in _section(sections, "Mobilization force by FEM").text
+    # listed with the other mesh keys, which are still there
+    at = keys.index("mesh.element")
+    assert keys[at - 3:at] == [f"mesh (nr x nz), {m}" for m in meshes]
+
+
+def test_inputs_table_keeps_a_mesh_the_case_sets():
+    from granucol.report.model import Section, mesh_text
+
+    case = load_case().with_overrides({"mesh.nr": 20, "mesh.nz": 40,
+                                       "mesh.integration": "reduced"})
+    sec = Section("FE", meshes=[("FE", mesh_text(20, 40, "q4", "reduced"))])
+    rows = dict(_inputs_table(render_html(case, [sec])))
+    assert rows["mesh.nr"] == "20" and rows["mesh.nz"] == "40"
+    assert rows["mesh (nr x nz), FE"] == "20 x 40 Q4 reduced"
+    assert "None" not in rows.values()
+
+
+def test_report_counts_figures_in_the_number_they_take(cli, tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from granucol import report
+    from granucol.report.model import Section
+
+    def sections(case, quick=False, on_section=None, dem=False):
+        return [Section("one", figures=[("a", plt.figure())]), Section("none"),
+                Section("two", figures=[("b", plt.figure()), ("c", plt.figure())])]
+
+    monkeypatch.setattr(report, "run_sections", sections)
+    code, out, err = cli("report", "--out", str(tmp_path))
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[:3] == ["  one: 1 figure (0.0 s)", "  none: 0 figures (0.0 s)",
+                         "  two: 2 figures (0.0 s)"]

@@ -16,6 +16,7 @@ from granucol.cli.common import (
     Outputs,
     SetOption,
     console,
+    counted,
     emit,
     progress,
     resolve_case,
@@ -67,7 +68,7 @@ def report_command(
     def render() -> None:
         con = console()
         for s in sections:
-            con.print(f"  {s.title}: {len(s.figures)} figures ({s.seconds:.1f} s)")
+            con.print(f"  {s.title}: {counted(len(s.figures), 'figure')} ({s.seconds:.1f} s)")
         con.print(f"wrote {payload['report']}")
 
     emit(payload, as_json, render)

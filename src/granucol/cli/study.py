@@ -19,6 +19,7 @@ from granucol.cli.common import (
     OutOption,
     SetOption,
     console,
+    counted,
     emit,
     progress,
     resolve_case,
@@ -136,7 +137,8 @@ def failure_lines(result: studies.StudyResult, limit: int = 20) -> list[str]:
     failures = result.failures()
     lines = [f"{_describe(s)} failed: {error}" for s, error in failures[:limit]]
     if len(failures) > limit:
-        lines.append(f"... and {len(failures) - limit} more failed samples (see the CSV)")
+        lines.append(f"... and {counted(len(failures) - limit, 'more failed sample')} (see the "
+                     "CSV)")
     return lines
 
 
@@ -156,7 +158,7 @@ def _finish(folder: Path, result: studies.StudyResult, payload: dict, as_json: b
     def render() -> None:
         con = console()
         failed = len(result.failures())
-        con.print(f"{result.kind} with {result.method}: {len(result.samples)} samples"
+        con.print(f"{result.kind} with {result.method}: {counted(len(result.samples), 'sample')}"
                   + (f", {failed} failed" if failed else ""))
         for line in failure_lines(result):
             con.print("  " + line)

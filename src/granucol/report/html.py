@@ -57,6 +57,28 @@ def _flatten(data: dict, prefix: str = "") -> list[list[str]]:
     return rows
 
 
+def _inputs(case: Case, sections: list[Section]) -> list[list[str]]:
+    """The case's keys for the Inputs table, with the FE mesh each section ran.
+
+    ``mesh.nr`` and ``mesh.nz`` unset mean "each analysis's own mesh": those rows are
+    left out and every mesh a section ran is listed after the ``mesh`` keys instead
+    (a quick report runs coarser meshes than the case's, so they are listed either way).
+    """
+    used = [[f"mesh (nr x nz), {what}", mesh] for s in sections for what, mesh in s.meshes]
+    rows = []
+    for key, value in _flatten(case.to_display()):
+        if value == "None":
+            value = "not set"
+        elif value == "[]":
+            value = "none"
+        if key not in ("mesh.nr", "mesh.nz") or value != "not set":
+            rows.append([key, value])
+        if key == "mesh.nz":
+            rows += used
+            used = []
+    return rows + used
+
+
 CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;
 color:#222} h1{border-bottom:2px solid #446} h2{margin-top:2em;color:#335}
@@ -93,7 +115,7 @@ def render_html(case: Case, sections: list[Section]) -> str:
         if sec.seconds:
             parts.append(f"<p class='note'>computed in {sec.seconds:.1f} s</p>")
     parts.append("<h2>Inputs</h2>")
-    parts.append(_table("Case (resolved units)", ["key", "value"], _flatten(case.to_display())))
+    parts.append(_table("Case (resolved units)", ["key", "value"], _inputs(case, sections)))
     parts.append("<h2>Versions</h2>")
     parts.append(_table("Software", ["package", "version"], _versions()))
     parts.append("</body></html>")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from granucol.cases import Case
-from granucol.report.model import Row, Section, fmt
+from granucol.report.model import Row, Section, fmt, mesh_text
 
 
 def fem_long_column_section(case: Case, quick: bool = False) -> Section:
@@ -26,6 +26,8 @@ def fem_long_column_section(case: Case, quick: bool = False) -> Section:
         f"Coulomb wall; compared over 0-{cmp['length']:g} mm. Force balance error "
         f"{result.last.force_balance_error:.1e}.",
     )
+    sec.meshes.append(("FEM long elastic column",
+                       mesh_text(mesh.nr, mesh.nz, mesh.rule.kind, mesh.rule.integration)))
     figures = fplots.long_column_fields(cmp)
     for name, fig in figures.items():
         sec.figures.append((f"{name.replace('_', ' ')}: FE, Fourier-Bessel, difference", fig))
@@ -50,8 +52,10 @@ def fem_uniaxial_section(case: Case, quick: bool = False) -> Section:
     c = case.with_overrides({"mesh.nr": 10, "mesh.nz": 12}) if quick else case
     model = c.material.model if c.material.model != "cap-thesis" else "cap"
     profiles, values = {}, {}
+    mesh = None
     for name in dict.fromkeys([model, "elastic"]):
         setup = uniaxial_strain(c, model=name)
+        mesh = setup.problem.mesh
         result = solve(setup.problem, setup.path)
         result.raise_if_failed()
         values[name] = loading_end_sigma_z_mean(result.system, result.last)
@@ -66,6 +70,9 @@ def fem_uniaxial_section(case: Case, quick: bool = False) -> Section:
         f"({values[model] / m:.3f} x). The thesis's '40 times' cannot follow from E = 15 MPa "
         "(errata); the stated cap parameters are far too soft at these stresses.",
     )
+    assert mesh is not None
+    sec.meshes.append(("FEM uniaxial strain test",
+                       mesh_text(mesh.nr, mesh.nz, mesh.rule.kind, mesh.rule.integration)))
     sec.figures.append(("Figs 6.11-6.14: wall, axis and section profiles",
                         fplots.uniaxial_strain(profiles, m)))
     if not quick:

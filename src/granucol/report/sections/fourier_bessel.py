@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from granucol.cases import Case
-from granucol.report.model import Row, Section, fmt
+from granucol.report.model import Row, Section, counted, fmt
 
 
 def fourier_bessel_section(case: Case, quick: bool = False) -> Section:
@@ -55,7 +55,7 @@ def fourier_bessel_section(case: Case, quick: bool = False) -> Section:
         sec.rows += [
             Row("Fig 3.12", "Janssen error of mu_close, 0-10 cm (max / mean)", "about 3 %",
                 f"{100 * err0.max():.2f} % / {100 * err0.mean():.2f} %"),
-            Row("Fig 3.15", f"error after {last.index} iterations, 0-10 cm (max / mean)",
+            Row("Fig 3.15", f"error after {counted(last.index, 'iteration')}, 0-10 cm (max / mean)",
                 "< 0.5 %", f"{100 * err2.max():.2f} % / {100 * err2.mean():.2f} %"),
             Row("Fig 3.14", "improved K at z = 5 cm / 10 cm", "0.48-0.49",
                 f"{k_at[0]:.4f} / {k_at[1]:.4f}"),
@@ -63,5 +63,5 @@ def fourier_bessel_section(case: Case, quick: bool = False) -> Section:
                 f"{fmt(float(first.solution.mean_sigma_z(np.array([problem.length]))[0]))} MPa"),
         ]
     sec.text += (f" Janssen error 0-10 cm: max {100 * err0.max():.2f} % before, "
-                 f"{100 * err2.max():.2f} % after {last.index} iterations.")
+                 f"{100 * err2.max():.2f} % after {counted(last.index, 'iteration')}.")
     return sec

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from granucol.cases import Case
-from granucol.report.model import Row, Section, fmt
+from granucol.report.model import Row, Section, fmt, mesh_text
 
 
 def mobilization_section(case: Case, quick: bool = False) -> Section:
@@ -24,6 +24,8 @@ def mobilization_section(case: Case, quick: bool = False) -> Section:
         "displacement, constant bottom support, exact Coulomb wall; onset of rigid sliding "
         f"located by bisection. Force balance at the onset {ref.force_balance_error:.1e}.",
     )
+    sec.meshes.append(("Mobilization force by FEM", mesh_text(
+        ref.mesh[0], ref.mesh[1], c.mesh.element, c.mesh.integration)))
     figures = mplots.fem_figures(ref, figure_data.janssen_reference(
         c.with_overrides({"loading.support": 0.010})))
     captions = {"fig6_18_loading_surface.png": "Fig 6.18: axial stress over the loading surface",
