@@ -2,7 +2,7 @@
 
 Exit codes: 0 every relative difference within ``--tolerance``; 4 one exceeds it
 (the table or JSON and ``--out`` are written first, then one line on stderr naming
-the worst quantity); 2 bad input or no ccx.
+the worst quantity); 3 ccx did not converge; 2 bad input or no ccx.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from granucol.cli.common import (
     resolve_case,
 )
 from granucol.cli.export import ContactOption, PenaltyOption, WedgeCorrectionOption, check_contact
-from granucol.errors import InputError
+from granucol.errors import ConvergenceError, InputError
 
 verify_app = command_group("verify", "Compare granucol with independent solvers.")
 #: exit code of ``verify calculix`` when a difference exceeds ``--tolerance``
@@ -63,7 +63,7 @@ def calculix_command(
     """Run ccx on the elastic problems and compare (small meshes unless [mesh] sets them).
 
     Exit code 4 when a relative difference exceeds --tolerance (default 5e-4, the
-    tests' bound), 2 for bad input or a missing ccx, 0 otherwise.
+    tests' bound), 3 when ccx does not converge, 2 for bad input or a missing ccx.
     """
     from granucol.export import PATHS, ContactSettings
     from granucol.io import write_json
@@ -90,6 +90,8 @@ def calculix_command(
         with option_names({"problems": "--problem", "contact": "--penalty"}):
             results = verify(c, problems, contact, path=path)
     except RuntimeError as exc:
+        if "cutback" in str(exc) or "converge" in str(exc):  # ccx's Newton gave up: exit 3
+            raise ConvergenceError(f"ccx did not converge: {exc}") from None
         raise InputError(str(exc), field="ccx") from None
     comparisons = [x.to_dict() for r in results for x in r.comparisons]
     worst = max(comparisons, key=lambda x: x["relative_difference"])

@@ -25,11 +25,14 @@ so both sides are measured identically:
 
 The comparisons are relative differences ``|calculix - granucol| / |granucol|``;
 for profiles, the largest difference over the profile divided by the largest
-granucol magnitude, with the values at that place. The denominator is never
-below :data:`FLOOR` times the problem's load (its applied stress, or that
-stress times the section for a force): a quantity granucol finds zero or nearly
-(the wall friction with mu = 0, the wall shear of a one-element mesh) is
-compared with the load, not with round-off.
+granucol magnitude, with the values at that place. The denominator has a
+floor, so that a quantity granucol finds zero or nearly is compared with its
+natural scale, not with round-off: :data:`FLOOR` times the problem's load (its
+applied stress, or that stress times the section for a force), and for the
+wall shear and the wall friction force :data:`FRICTION_FLOOR` times the wall
+normal stress or force (the wall friction with mu = 0, the wall shear of a
+one-element mesh: their difference is read as one of the mobilized friction
+coefficient tau / sigma_r, against 0.1).
 
 Gravity. ccx's printed reaction of a held face (``*NODE PRINT, RF``) is the
 internal force of its nodes, which includes the nodal gravity load of the
@@ -67,6 +70,8 @@ DEFAULT_LONG_COLUMN_LENGTH = 350.0
 TOLERANCE = 5.0e-4
 #: smallest denominator of a relative difference, as a fraction of the problem's load
 FLOOR = 1.0e-2
+#: smallest denominator of the wall shear and friction force, a fraction of the normal one
+FRICTION_FLOOR = 0.1
 
 
 class CalculixMissing(InputError):
@@ -220,17 +225,17 @@ class Comparison:
 
 
 def _scalar(name: str, g: float, c: float, unit: str, note: str = "",
-            scale: float = 0.0) -> Comparison:
-    """``|c - g| / max(|g|, FLOOR scale)`` (``scale``: the problem's load in this unit)."""
-    den = max(abs(g), FLOOR * abs(scale), 1e-300)
+            floor: float = 0.0) -> Comparison:
+    """``|c - g| / max(|g|, floor)`` (``floor`` in the quantity's unit, module docstring)."""
+    den = max(abs(g), abs(floor), 1e-300)
     return Comparison(name, float(g), float(c), float(abs(c - g) / den), unit, note)
 
 
 def _profile(name: str, g: np.ndarray, c: np.ndarray, unit: str, note: str,
-             scale: float = 0.0) -> Comparison:
+             floor: float = 0.0) -> Comparison:
     d = np.abs(c - g)
     k = int(np.argmax(d))
-    den = max(float(np.max(np.abs(g))), FLOOR * abs(scale), 1e-300)
+    den = max(float(np.max(np.abs(g))), abs(floor), 1e-300)
     return Comparison(name, float(g[k]), float(c[k]), float(d[k] / den), unit, note)
 
 
@@ -348,7 +353,8 @@ def compare_static(case: Any, problem: str, contact: ContactSettings,
     mesh_ = system.mesh
     area = np.pi * mesh_.radius**2
     gamma = float(c.material.unit_weight)
-    load = abs(step.reactions["top"]) / area  # MPa: the surcharge, or the platen's stress
+    load = FLOOR * abs(step.reactions["top"]) / area  # MPa: of the surcharge or platen stress
+    normal = wall_total(system, step, "normal")
     p = problem
     out = [
         _profile(f"{p}: section mean sigma_z", sec_g["sigma_z_mean"], sec_c["sigma_z_mean"],
@@ -356,11 +362,12 @@ def compare_static(case: Any, problem: str, contact: ContactSettings,
         _profile(f"{p}: wall sigma_r", wall_g["sigma_r"], wall_c["sigma_r"], "MPa",
                  "wall nodes (nodal stress recovery), worst node over the largest", load),
         _profile(f"{p}: wall tau", wall_g["tau"], wall_c["tau"], "MPa",
-                 "wall nodes (nodal stress recovery), worst node over the largest", load),
-        _scalar(f"{p}: wall normal force", wall_total(system, step, "normal"), -tube[0], "N",
+                 "wall nodes (nodal stress recovery), worst node over the largest",
+                 FRICTION_FLOOR * float(np.max(np.abs(wall_g["sigma_r"])))),
+        _scalar(f"{p}: wall normal force", normal, -tube[0], "N",
                 "granucol: contact forces; ccx: reaction of the held tube layer", load * area),
         _scalar(f"{p}: wall friction force", wall_total(system, step, "friction"), tube[1], "N",
-                "upward on the column", load * area),
+                "upward on the column", FRICTION_FLOOR * abs(normal)),
         _scalar(f"{p}: bottom reaction / area", step.reactions["bottom"] / area,
                 face_reaction_y(blocks, "BOTTOM", mesh_, gamma) / area, "MPa",
                 "ccx: RF less the nodal gravity load of the face" if gamma else "", load),
@@ -368,7 +375,7 @@ def compare_static(case: Any, problem: str, contact: ContactSettings,
     if problem == "uniaxial-strain":
         out.append(_scalar(f"{p}: loading-end sigma_z mean", step.reactions["top"] / area,
                            -face_reaction_y(blocks, "TOP", mesh_, gamma) / area, "MPa",
-                           scale=load))
+                           floor=load))
     mesh_used = (system.mesh.nr, system.mesh.nz)
     return ProblemComparison(problem, out, seconds_g, run.seconds, mesh_used, deck.info)
 
@@ -404,7 +411,7 @@ def compare_mobilization(case: Any, contact: ContactSettings, mesh: tuple[int, i
            else "the platen's travel, support held")
     out = [_scalar("mobilization: sigma_load (F_mob / area)", g.sigma_load, sigma_c, "MPa",
                    f"granucol: onset of sliding (platen, support held); ccx: end of {end}",
-                   c.loading.support)]
+                   FLOOR * c.loading.support)]
     mesh_used = (g.mesh[0], g.mesh[1])
     return ProblemComparison("mobilization", out, seconds_g, run.seconds, mesh_used, deck.info)
 
