@@ -110,3 +110,47 @@ def test_bad_input_exits_2(capsys, tmp_path, argv, field):
     assert code == 2
     assert field in err and len(err.strip().splitlines()) == 1
     assert not out.exists()  # no partial output
+
+
+HEADER = "rr,zz,tt,rz,ctrl_rr,ctrl_zz,ctrl_tt,ctrl_rz,increments\n"
+
+
+@pytest.mark.parametrize(("rows", "words"), [
+    ("-0.01,-0.01,-0.01,0,s,s,s,e,inf\n", "not a finite integer"),
+    ("-0.01,-0.01,-0.01,0,s,s,s,e,10000000\n", "segment 1 (data row 1): increments must be <= "
+     "100000, got 10000000"),
+    ("-0.01,-0.01,-0.01,0,s,s,s,e,2\n# a comment\n-0.02,-0.01,-0.01,0,s,s,s,e,100001\n",
+     "segment 2 (data row 2)"),
+])
+def test_path_file_with_an_unbounded_segment_exits_2(capsys, tmp_path, rows, words):
+    csv = tmp_path / "p.csv"
+    csv.write_text(HEADER + rows, encoding="utf-8")
+    out = tmp_path / "o"
+    code = run(["point", "path", str(csv), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and not out.exists()
+    [line] = err.strip().splitlines()
+    assert line.startswith("error: FILE:") and words in line
+
+
+@pytest.mark.parametrize("endless", [True, False])
+def test_huge_path_file_exits_2_after_a_bounded_read(capsys, tmp_path, monkeypatch, endless):
+    import tracemalloc
+
+    from granucol.cli import constitutive
+
+    if endless:
+        path = "/dev/zero"  # no end: only a bounded read returns
+    else:
+        path = tmp_path / "big.csv"
+        path.write_text(HEADER + "-0.01,-0.01,-0.01,0,s,s,s,e,1\n" * 200, encoding="utf-8")
+        monkeypatch.setattr(constitutive, "MAX_PATH_FILE_BYTES", 1000)
+    tracemalloc.start()
+    code = run(["point", "path", str(path)])
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    err = capsys.readouterr().err
+    assert code == 2
+    [line] = err.strip().splitlines()
+    assert line.startswith("error: FILE:") and "larger than" in line
+    assert peak < 3 * constitutive.MAX_PATH_FILE_BYTES + (64 << 20)

@@ -54,6 +54,22 @@ PressureOption = Annotated[
 ]
 
 MODELS = MATERIAL_MODELS
+#: the most increments of one leg (``--increments``) or one segment of a path file
+MAX_INCREMENTS = 100_000
+#: the largest path file read (about 50 000 segments): a bigger one, or /dev/zero, exits 2
+MAX_PATH_FILE_BYTES = 4 << 20
+
+
+def _bounded(file: Path) -> None:
+    """Refuse a path file over :data:`MAX_PATH_FILE_BYTES` after reading at most that much."""
+    try:
+        with open(file, "rb") as handle:
+            size = len(handle.read(MAX_PATH_FILE_BYTES + 1))
+    except OSError:
+        return  # read_path_csv names the file and the reason
+    if size > MAX_PATH_FILE_BYTES:
+        raise InputError(f"{file} is larger than {MAX_PATH_FILE_BYTES >> 20} MiB, the limit for "
+                         "a path file", field="FILE")
 
 
 def _setup(case: str, sets: list[str] | None, model: str | None, increments: int):
@@ -65,8 +81,8 @@ def _setup(case: str, sets: list[str] | None, model: str | None, increments: int
     c = resolve_case(case, all_sets)
     if increments < 1:
         raise InputError(f"must be >= 1, got {increments}", field="--increments")
-    if increments > 100_000:
-        raise InputError(f"must be <= 100000, got {increments}", field="--increments")
+    if increments > MAX_INCREMENTS:
+        raise InputError(f"must be <= {MAX_INCREMENTS}, got {increments}", field="--increments")
     from granucol.constitutive import from_case
 
     return c, from_case(c)
@@ -257,7 +273,15 @@ def path_command(
 
     c, material = _setup(case, set_, model, increments)
     outputs = Outputs(out)
-    segments = driver.read_path_csv(file, increments)
+    _bounded(file)
+    try:
+        segments = driver.read_path_csv(file, increments)
+    except OverflowError:  # int(float("inf")) in an increments cell
+        raise InputError("an increments cell is not a finite integer", field="FILE") from None
+    for i, segment in enumerate(segments, start=1):
+        if segment.increments > MAX_INCREMENTS:
+            raise InputError(f"segment {i} (data row {i}): increments must be <= "
+                             f"{MAX_INCREMENTS}, got {segment.increments}", field="FILE")
     result = driver.run_path(material, segments)
     _finish(
         "path",
