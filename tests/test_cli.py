@@ -483,3 +483,42 @@ def test_counted():
     assert [counted(n, "figure") for n in (0, 1, 2)] == ["0 figures", "1 figure", "2 figures"]
     assert counted(1, "analysis", "analyses") == "1 analysis"
     assert counted(3, "analysis", "analyses") == "3 analyses"
+
+
+# ------------------------------------------------------------------ --resume usage errors
+SMALL_FEM = {"long-column": ["--set", "mesh.nr=2", "--set", "mesh.nz=8", "--no-compare"],
+             "uniaxial-strain": ["--set", "mesh.nr=2", "--set", "mesh.nz=2", "--steps", "2",
+                                 "--no-compare-elastic"]}
+
+
+def _misuse(problem, folder):
+    """Each way of misusing --resume: (extra arguments, what prepares folder, words)."""
+    ckpt = folder / f"checkpoint-{problem}-cap" if problem == "uniaxial-strain" \
+        else folder / f"checkpoint-{problem}"
+
+    def damaged(text):
+        def write():
+            ckpt.mkdir(parents=True)
+            (ckpt / "checkpoint.json").write_text(text)
+        return write
+
+    return [
+        ([], None, "needs --out"),
+        (["--resume=yes"], None, "does not take a value"),
+        (["--out", str(folder)], None, "no checkpoint in"),
+        (["--out", str(folder)], damaged("{"), "unreadable checkpoint"),
+        (["--out", str(folder)], damaged('{"last_step": 1}'), "older granucol"),
+    ]
+
+
+@pytest.mark.parametrize("problem", ["long-column", "uniaxial-strain"])
+@pytest.mark.parametrize("case", range(5))
+def test_resume_usage_errors_name_resume_in_one_line(cli, tmp_path, problem, case):
+    extra, prepare, words = _misuse(problem, tmp_path / "out")[case]
+    if prepare:
+        prepare()
+    args = ["fem", problem, *SMALL_FEM[problem], *extra]
+    code, out, err = cli(*args, *([] if "--resume=yes" in extra else ["--resume"]), "--json")
+    assert code == 2 and out == ""
+    [line] = err.strip().splitlines()
+    assert "--resume" in line and words in line, line
