@@ -251,3 +251,30 @@ def test_report_counts_figures_in_the_number_they_take(cli, tmp_path, monkeypatc
     lines = out.splitlines()
     assert lines[:3] == ["  one: 1 figure (0.0 s)", "  none: 0 figures (0.0 s)",
                          "  two: 2 figures (0.0 s)"]
+
+
+def test_frictionless_wall_sections_warn_nothing_and_keep_the_top_stress():
+    import warnings
+
+    from granucol.report.sections.fem import fem_long_column_section
+    from granucol.report.sections.fourier_bessel import fourier_bessel_section
+
+    case = load_case().with_overrides({"wall.mu": 0.0, "material.model": "elastic"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fb = fourier_bessel_section(case, quick=True)
+        fe = fem_long_column_section(case, quick=True)
+        page = render_html(case, [fb, fe])
+    assert "Frictionless wall: mu_close 0-10 cm at most 0 before" in fb.text
+    assert "nan" not in fb.text + fe.text and "nan %" not in page
+    # no wall friction: every section carries the top stress, sigma_z = sigma_0 (Janssen,
+    # a = 0); the K(z) iteration has nothing to correct
+    assert all(r.quantity != "FE vs Fourier-Bessel: wall shear (max / L2)" for r in fe.rows)
+    profiles = next(f for caption, f in fe.figures if caption.startswith("Section mean"))
+    section, wall = profiles.axes
+    for line in section.get_lines():  # FE and Fourier-Bessel
+        np.testing.assert_allclose(line.get_ydata(), 0.1, rtol=1e-9)
+    by_label = {line.get_label(): np.asarray(line.get_ydata()) for line in wall.get_lines()}
+    np.testing.assert_allclose(by_label["FE $\\tau_w$"], 0.0, atol=1e-12)
+    # the wall's radial stress of a laterally confined elastic column: nu / (1 - nu) sigma_0
+    np.testing.assert_allclose(by_label["FE $\\sigma_r(R)$"], 0.32 / 0.68 * 0.1, rtol=1e-9)

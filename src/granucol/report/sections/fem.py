@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from granucol.cases import Case
 from granucol.report.model import Row, Section, fmt, mesh_text
 
@@ -16,7 +18,9 @@ def fem_long_column_section(case: Case, quick: bool = False) -> Section:
     setup = long_column(c)
     result = solve(setup.problem, setup.path)
     result.raise_if_failed()
-    cmp = compare_fourier_bessel(c, result)
+    frictionless = c.wall.mu == 0  # no wall shear: its relative errors have no scale
+    with np.errstate(invalid="ignore" if frictionless else "warn"):
+        cmp = compare_fourier_bessel(c, result)
     e = cmp["errors"]
     mesh = setup.problem.mesh
     sec = Section(
@@ -37,9 +41,11 @@ def fem_long_column_section(case: Case, quick: bool = False) -> Section:
         sec.rows += [
             Row("Figs 6.3-6.9", "FE vs Fourier-Bessel: section mean sigma_z (max, % of sigma_0)",
                 "fits very well", f"{100 * e['section_sigma_z_mean_max_rel']:.2f} %"),
-            Row("Figs 6.3-6.9", "FE vs Fourier-Bessel: wall shear (max / L2)", "fits very well",
-                f"{100 * e['wall_tau_max_rel']:.2f} % / {100 * e['wall_tau_l2_rel']:.2f} %"),
         ]
+        if not frictionless:
+            sec.rows.append(Row("Figs 6.3-6.9", "FE vs Fourier-Bessel: wall shear (max / L2)",
+                                "fits very well", f"{100 * e['wall_tau_max_rel']:.2f} % / "
+                                f"{100 * e['wall_tau_l2_rel']:.2f} %"))
     return sec
 
 

@@ -25,8 +25,8 @@ def fourier_bessel_section(case: Case, quick: bool = False) -> Section:
     )
     first, last = improvement.iterations[0], improvement.final
     upper = z <= 100.0  # Figs 3.14 / 3.15 show 0-10 cm
-    err0 = np.abs(first.mu_close[upper] / problem.mu - 1)
-    err2 = np.abs(last.mu_close[upper] / problem.mu - 1)
+    err0 = _mu_close_error(first.mu_close[upper], problem.mu)
+    err2 = _mu_close_error(last.mu_close[upper], problem.mu)
     sec.figures += [
         ("Fig 3.8: the first eigenfunctions",
          plots.eigenfunctions(figure_data.eigenfunctions(problem))),
@@ -62,6 +62,16 @@ def fourier_bessel_section(case: Case, quick: bool = False) -> Section:
             Row("section 3.6.1", "section mean sigma_z at Lcyl (N = 50)", "> 0",
                 f"{fmt(float(first.solution.mean_sigma_z(np.array([problem.length]))[0]))} MPa"),
         ]
-    sec.text += (f" Janssen error 0-10 cm: max {100 * err0.max():.2f} % before, "
-                 f"{100 * err2.max():.2f} % after {counted(last.index, 'iteration')}.")
+    if problem.mu > 0:
+        sec.text += (f" Janssen error 0-10 cm: max {100 * err0.max():.2f} % before, "
+                     f"{100 * err2.max():.2f} % after {counted(last.index, 'iteration')}.")
+    else:  # no relative error of mu_close against mu = 0: its absolute value instead
+        sec.text += (f" Frictionless wall: mu_close 0-10 cm at most {err0.max():.2g} before, "
+                     f"{err2.max():.2g} after {counted(last.index, 'iteration')} (absolute).")
     return sec
+
+
+def _mu_close_error(mu_close: np.ndarray, mu: float) -> np.ndarray:
+    """Janssen's error |mu_close / mu - 1| (Figs 3.12, 3.15); on a frictionless wall,
+    where it has no meaning, |mu_close|."""
+    return np.abs(mu_close / mu - 1) if mu > 0 else np.abs(mu_close)
