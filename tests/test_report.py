@@ -278,3 +278,22 @@ def test_frictionless_wall_sections_warn_nothing_and_keep_the_top_stress():
     np.testing.assert_allclose(by_label["FE $\\tau_w$"], 0.0, atol=1e-12)
     # the wall's radial stress of a laterally confined elastic column: nu / (1 - nu) sigma_0
     np.testing.assert_allclose(by_label["FE $\\sigma_r(R)$"], 0.32 / 0.68 * 0.1, rtol=1e-9)
+
+
+def test_a_section_that_does_not_converge_exits_3_naming_it(cli, tmp_path, monkeypatch):
+    from granucol import report
+    from granucol.errors import ConvergenceError
+    from granucol.report.model import Section
+
+    def fine(case, quick=False):
+        return Section("fine")
+
+    def stuck(case, quick=False):
+        raise ConvergenceError("Newton did not converge at t = 0.5")
+
+    monkeypatch.setattr(report, "SECTIONS", [(fine, "Fine"), (stuck, "Stuck section")])
+    code, out, err = cli("report", "--out", str(tmp_path / "r"))
+    assert code == 3
+    assert err.strip().splitlines() == [
+        "error: report section 'Stuck section': Newton did not converge at t = 0.5"]
+    assert not (tmp_path / "r").exists()  # nothing written

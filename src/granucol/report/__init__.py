@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable
 
 from granucol.cases import Case
+from granucol.errors import ConvergenceError
 from granucol.report.html import render_html
 from granucol.report.model import Row, Section, fmt
 from granucol.report.sections.dem import dem_section
@@ -72,7 +73,11 @@ def run_sections(case: Case, quick: bool = False,
         if on_section:
             on_section(title)
         start = time.perf_counter()
-        sec = func(case, quick, full=True) if dem and func is dem_section else func(case, quick)
+        try:
+            sec = (func(case, quick, full=True) if dem and func is dem_section
+                   else func(case, quick))
+        except ConvergenceError as exc:  # exit 3, naming the section that stopped
+            raise ConvergenceError(f"report section '{title}': {exc}") from exc
         sec.seconds = time.perf_counter() - start
         sections.append(sec)
     return sections
