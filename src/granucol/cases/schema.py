@@ -281,6 +281,8 @@ class Dem(_Section):
     seed: Annotated[Integer, Field(ge=1, le=900_000_000)] = 1
     # dem mobilize scales a bigger column down to this; 0: never
     max_particles: Annotated[Integer, Field(ge=0, description="0: never reduce")] = 800
+    # the most grains (estimated before any work) a dem command starts; 0: no limit
+    grain_limit: Annotated[Integer, Field(ge=0, description="0: no limit")] = 20_000
 
 
 class History(_Section):

@@ -26,6 +26,21 @@ from granucol.errors import InputError
 dem_app = command_group("dem", "Discrete element cross-check on LAMMPS: the column as grains.")
 
 ThreadsOption = Annotated[int, typer.Option("--threads", help="OpenMP threads (package omp).")]
+ResumeOption = Annotated[
+    bool,
+    typer.Option(
+        "--resume",
+        help="Continue from the stages stored in OUT/checkpoint-dem-<command> by a run that "
+        "stopped (the packing after the fill, a finished push); refused when an input changed.",
+    ),
+]
+KeepCheckpointOption = Annotated[
+    bool,
+    typer.Option(
+        "--keep-checkpoint",
+        help="Keep OUT/checkpoint-dem-<command> after a finished run (default: removed).",
+    ),
+]
 
 
 def _threads(threads: int) -> int:
@@ -34,14 +49,39 @@ def _threads(threads: int) -> int:
     return threads
 
 
-def _prepare(case: str, set_: list[str] | None, out, threads: int):
-    from granucol import dem
-
+def _prepare(case: str, set_: list[str] | None, out, threads: int, resume: bool = False):
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     _threads(threads)
-    dem.load_lammps()  # exit 2 with the install line before any work
+    if resume and out is None:
+        raise InputError("needs --out (the stored stages live in OUT)", field="--resume")
     return c, outputs
+
+
+def _checked(case, mode: str, command: str) -> None:
+    """Grains that fit the tube, and a column within dem.grain_limit and the memory
+    available: refused (exit 2) before the lock, the checkpoint or any work; then LAMMPS
+    (exit 2 with the install line)."""
+    from granucol import dem
+    from granucol.dem.limits import check_run
+
+    check_run(case, mode, command)
+    dem.load_lammps()
+
+
+def _holding(outputs: Outputs):
+    """Hold ``--out`` for the run (a second run into it exits 2), nothing without it."""
+    import contextlib
+
+    from granucol.io import hold_folder
+
+    return hold_folder(outputs.folder) if outputs.folder is not None else contextlib.nullcontext()
+
+
+def _stages(outputs: Outputs, command: str, inputs: dict):
+    from granucol.dem.checkpoint import Stages
+
+    return Stages(outputs.folder, command, inputs)
 
 
 class _Bar:
@@ -63,19 +103,31 @@ def _write_packing(outputs: Outputs, packing, name: str = "packing.vtu") -> None
 @dem_app.command("fill")
 def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                  as_json: JsonOption = False, out: OutOption = None,
-                 threads: ThreadsOption = 1) -> None:
+                 threads: ThreadsOption = 1, resume: ResumeOption = False,
+                 keep_checkpoint: KeepCheckpointOption = False) -> None:
     """Pour grains into the tube and let them settle under gravity; write the packing."""
     from granucol import dem
     from granucol.io import write_json
 
-    c, outputs = _prepare(case, set_, out, threads)
-    with progress(disable=as_json) as bar:
-        p, packing = dem.fill_case(c, threads=threads, on_block=_Bar(bar, "DEM fill"))
-    payload = dem.fill_payload(p, packing)
-    if outputs.enabled:
-        _write_packing(outputs, packing)
-        outputs.write("packing.npz", lambda path: _save_npz(path, packing))
-        outputs.write("dem-fill.json", lambda path: write_json(path, payload))
+    c, outputs = _prepare(case, set_, out, threads, resume)
+    _checked(c, "janssen", "dem fill")
+    stages = _stages(outputs, "fill", {"case": c.model_dump()})
+    with _holding(outputs):
+        stages.open(resume)
+        packing = stages.packing() if resume else None
+        if packing is None:
+            with progress(disable=as_json) as bar:
+                p, packing = dem.fill_case(c, threads=threads, on_block=_Bar(bar, "DEM fill"))
+            stages.save_packing(packing)
+        else:
+            p = dem.parameters(c, "janssen")
+        payload = dem.fill_payload(p, packing)
+        payload["resumed"] = list(stages.resumed)
+        if outputs.enabled:
+            _write_packing(outputs, packing)
+            outputs.write("packing.npz", lambda path: _save_npz(path, packing))
+            outputs.write("dem-fill.json", lambda path: write_json(path, payload))
+        stages.finish(keep_checkpoint)
 
     def render() -> None:
         con = console()
@@ -83,10 +135,15 @@ def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                   f"{payload['height']:.1f} mm, phi = {payload['packing_fraction']:.3f}, "
                   f"{payload['mass']:.2f} g; unit weight {payload['unit_weight_source']}; "
                   f"max overlap {100 * payload['max_overlap']:.2f} % of d; "
-                  f"{payload['seconds']:.1f} s")
+                  f"{payload['seconds']:.1f} s" + _resumed_note(payload))
         print_written(outputs)
 
     emit(payload, as_json, render)
+
+
+def _resumed_note(payload: dict) -> str:
+    done = payload.get("resumed") or []
+    return f" (resumed: {', '.join(done)} read from --out)" if done else ""
 
 
 def _save_npz(path, packing) -> None:
@@ -104,8 +161,9 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                     as_json: JsonOption = False, out: OutOption = None,
                     threads: ThreadsOption = 1,
                     stages: Annotated[int, typer.Option("--stages",
-                                                        help="Fill heights measured.")] = 8
-                    ) -> None:
+                                                        help="Fill heights measured.")] = 8,
+                    resume: ResumeOption = False,
+                    keep_checkpoint: KeepCheckpointOption = False) -> None:
     """The Janssen test: apparent mass against fill height, fitted Janssen length and mu K."""
     import numpy as np
 
@@ -115,23 +173,31 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
 
     if not 3 <= stages <= 100:
         raise InputError(f"must lie in [3, 100], got {stages}", field="--stages")
-    c, outputs = _prepare(case, set_, out, threads)
+    c, outputs = _prepare(case, set_, out, threads, resume)
+    _checked(c, "janssen", "dem janssen")
+    store = _stages(outputs, "janssen", {"case": c.model_dump(), "stages": stages})
     snapshots: list = []
-    with progress(disable=as_json) as bar:
-        result = dem.janssen_case(c, stages=stages, threads=threads,
-                                  on_block=_Bar(bar, "DEM Janssen"),
-                                  snapshot=lambda i, x, d: snapshots.append((i, x, d)))
-    payload = dem.janssen_payload(result)
-    if outputs.enabled:
-        _write_packing(outputs, result.packing)
-        for i, x, d in snapshots:
-            outputs.write(f"janssen-stage-{i:02d}.vtu",
-                          lambda path, x=x, d=d: write_snapshot(path, x, d))
-        samples = result.samples
-        ds = samples_dataset(samples, np.arange(len(samples)), "output",
-                             {"test": "dem janssen", "case": c.name})
-        outputs.write("dem-janssen.nc", lambda path: write_series(path, ds))
-        outputs.write("dem-janssen.json", lambda path: write_json(path, payload))
+    with _holding(outputs):
+        store.open(resume)
+        packing = store.packing() if resume else None
+        with progress(disable=as_json) as bar:
+            result = dem.janssen_case(c, stages=stages, threads=threads,
+                                      on_block=_Bar(bar, "DEM Janssen"),
+                                      snapshot=lambda i, x, d: snapshots.append((i, x, d)),
+                                      packing=packing, on_packing=store.save_packing)
+        payload = dem.janssen_payload(result)
+        payload["resumed"] = list(store.resumed)
+        if outputs.enabled:
+            _write_packing(outputs, result.packing)
+            for i, x, d in snapshots:
+                outputs.write(f"janssen-stage-{i:02d}.vtu",
+                              lambda path, x=x, d=d: write_snapshot(path, x, d))
+            samples = result.samples
+            ds = samples_dataset(samples, np.arange(len(samples)), "output",
+                                 {"test": "dem janssen", "case": c.name})
+            outputs.write("dem-janssen.nc", lambda path: write_series(path, ds))
+            outputs.write("dem-janssen.json", lambda path: write_json(path, payload))
+        store.finish(keep_checkpoint)
 
     def render() -> None:
         con = console()
@@ -149,7 +215,7 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
         con.print(f"  force balance {payload['force_balance_error']:.1e} (engine), "
                   f"{payload['static_balance_error']:.1e} (static); max overlap "
                   f"{100 * payload['max_overlap']:.2f} % of d; unit weight "
-                  f"{payload['unit_weight_source']}")
+                  f"{payload['unit_weight_source']}" + _resumed_note(payload))
         print_written(outputs)
 
     emit(payload, as_json, render)
@@ -166,40 +232,55 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                          "--inertial-number", help="Target inertial number of the push.")] = 1e-3,
                      check_speed: Annotated[bool, typer.Option(
                          "--check-speed", help="Push the same packing again at half the speed "
-                         "(quasi-static check).")] = False) -> None:
+                         "(quasi-static check).")] = False,
+                     resume: ResumeOption = False,
+                     keep_checkpoint: KeepCheckpointOption = False) -> None:
     """Push the column (loading.direction: up, Fig 4.14, or down); force at the onset of sliding."""
     from granucol import dem
     from granucol.dem.outputs import samples_dataset, write_series
     from granucol.io import write_json
 
-    v = quantity_option(speed, "length", "--speed")  # mm (per s): a length per second
+    v = quantity_option(speed, "speed", "--speed")  # mm/s ("4 mm/s", "0.4 cm/s", "4")
     if speed is not None and not (v is not None and v > 0):
         raise InputError(f"must be > 0, got {speed!r}", field="--speed")
     if not 0 < inertial <= 0.1:
         raise InputError(f"must lie in (0, 0.1], got {inertial:g}", field="--inertial-number")
-    c, outputs = _prepare(case, set_, out, threads)
+    c, outputs = _prepare(case, set_, out, threads, resume)
     run, reduction = dem.reduced_case(c)
-    if reduction is not None and not as_json:
-        typer.echo(f"dem mobilize: the column is shortened to L = {run.column.length:g} mm "
-                   f"({reduction['reason']})", err=True)
-    with progress(disable=as_json) as bar:
-        result = dem.mobilize_case(run, threads=threads, speed=v, inertial=inertial,
-                                   on_block=_Bar(bar, "DEM mobilize"))
-        slow = None
-        if check_speed:
-            slow = dem.mobilize_case(run, threads=threads, speed=result.speed / 2,
-                                     on_block=_Bar(bar, "DEM mobilize (half speed)"),
-                                     packing=result.packing)
-    payload = dem.mobilize_payload(result, reduction)
-    if slow is not None:
-        payload.update(dem.speed_check(result, slow))
-    if outputs.enabled:
-        _write_packing(outputs, result.packing)
-        ds = samples_dataset(result.samples, result.displacement, "displacement",
-                             {"test": "dem mobilize", "case": c.name,
-                              "push_speed_mm_s": result.speed})
-        outputs.write("dem-mobilize.nc", lambda path: write_series(path, ds))
-        outputs.write("dem-mobilize.json", lambda path: write_json(path, payload))
+    _checked(run, "mobilize", "dem mobilize")
+    store = _stages(outputs, "mobilize", {"case": run.model_dump(), "speed": v,
+                                          "inertial_number": inertial})
+    with _holding(outputs):
+        store.open(resume)
+        if reduction is not None and not as_json:
+            typer.echo(f"dem mobilize: the column is shortened to L = {run.column.length:g} mm "
+                       f"({reduction['reason']})", err=True)
+        packing = store.packing() if resume else None
+        result = (store.push(dem.parameters(run, "mobilize"), packing)
+                  if packing is not None else None)
+        with progress(disable=as_json) as bar:
+            if result is None:
+                result = dem.mobilize_case(run, threads=threads, speed=v, inertial=inertial,
+                                           on_block=_Bar(bar, "DEM mobilize"), packing=packing,
+                                           on_packing=store.save_packing)
+                store.save_push(result)
+            slow = None
+            if check_speed:
+                slow = dem.mobilize_case(run, threads=threads, speed=result.speed / 2,
+                                         on_block=_Bar(bar, "DEM mobilize (half speed)"),
+                                         packing=result.packing)
+        payload = dem.mobilize_payload(result, reduction)
+        payload["resumed"] = list(store.resumed)
+        if slow is not None:
+            payload.update(dem.speed_check(result, slow))
+        if outputs.enabled:
+            _write_packing(outputs, result.packing)
+            ds = samples_dataset(result.samples, result.displacement, "displacement",
+                                 {"test": "dem mobilize", "case": c.name,
+                                  "push_speed_mm_s": result.speed})
+            outputs.write("dem-mobilize.nc", lambda path: write_series(path, ds))
+            outputs.write("dem-mobilize.json", lambda path: write_json(path, payload))
+        store.finish(keep_checkpoint)
 
     def render() -> None:
         con = console()
@@ -223,7 +304,7 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
         con.print(f"  push {payload['speed']:.3g} mm/s, inertial number "
                   f"{payload['inertial_number']:.2e}, max overlap "
                   f"{100 * payload['max_overlap']:.2f} % of d, static balance "
-                  f"{payload['static_balance_error']:.1e}")
+                  f"{payload['static_balance_error']:.1e}" + _resumed_note(payload))
         if "force_half_speed" in payload:
             con.print(f"  half speed: F_mob = {payload['force_half_speed']:.4g} N "
                       f"({100 * payload['speed_effect']:+.1f} %), inertial number "

@@ -29,7 +29,12 @@ Callback = Callable[[Sample], None] | None
 
 def fill_case(case, mode: str = "janssen", threads: int = 1, on_block: Callback = None
               ) -> tuple[DemParameters, Packing]:
-    """Parameters for ``mode`` and a settled packing of the case's column."""
+    """Parameters for ``mode`` and a settled packing of the case's column; refuses (exit 2)
+    grains wider than the tube and a column beyond ``dem.grain_limit`` or the memory
+    available (:mod:`granucol.dem.limits`) before any work."""
+    from granucol.dem.limits import check_run
+
+    check_run(case, mode)
     load_lammps()
     p = parameters(case, mode)
     from granucol.dem.packing import fill
@@ -56,11 +61,17 @@ def fill_payload(p: DemParameters, packing: Packing) -> dict:
 
 
 def janssen_case(case, stages: int = 8, threads: int = 1, on_block: Callback = None,
-                 snapshot=None):
-    """Fill, then the Janssen test; returns the :class:`JanssenTest`."""
+                 snapshot=None, packing: Packing | None = None, on_packing=None):
+    """Fill (unless ``packing`` is given; ``on_packing(packing)`` is called with a new one),
+    then the Janssen test; returns the :class:`JanssenTest`."""
     from granucol.dem.janssen_test import janssen_test
 
-    p, packing = fill_case(case, "janssen", threads=threads, on_block=on_block)
+    if packing is None:
+        p, packing = fill_case(case, "janssen", threads=threads, on_block=on_block)
+        if on_packing is not None:
+            on_packing(packing)
+    else:
+        p = parameters(case, "janssen")
     start = time.perf_counter()
     result = janssen_test(p, packing, stages=stages, threads=threads, on_block=on_block,
                           snapshot=snapshot)
@@ -105,8 +116,10 @@ def reduced_case(case):
     the same factor) to that count. Kept: L/R and so the Janssen exponent 2 mu K L / R, the
     grains, the friction, the stresses (support, preload); reduced: R/d and the weight term
     gamma R / (2 mu K). ``None`` when nothing was reduced."""
+    from granucol.dem.limits import check_width
     from granucol.dem.packing import grains_for
 
+    check_width(case)  # before scaling R down, which would only make it worse
     limit = case.dem.max_particles
     p = parameters(case, "fill")
     estimate = grains_for(p, case.column.length)
@@ -127,13 +140,16 @@ def reduced_case(case):
 
 
 def mobilize_case(case, threads: int = 1, speed: float | None = None, inertial: float = 1e-3,
-                  on_block: Callback = None, packing: Packing | None = None):
-    """Fill (unless ``packing`` is given), then the push of ``loading.direction``; returns the
-    :class:`MobilizeTest`. The case is used as given (see :func:`reduced_case`)."""
+                  on_block: Callback = None, packing: Packing | None = None, on_packing=None):
+    """Fill (unless ``packing`` is given; ``on_packing(packing)`` is called with a new one),
+    then the push of ``loading.direction``; returns the :class:`MobilizeTest`. The case is
+    used as given (see :func:`reduced_case`)."""
     from granucol.dem.mobilize_test import mobilize_test
 
     if packing is None:
         p, packing = fill_case(case, "mobilize", threads=threads, on_block=on_block)
+        if on_packing is not None:
+            on_packing(packing)
     else:
         p = parameters(case, "mobilize")
     h = case.history
