@@ -179,3 +179,29 @@ def test_reference_run_has_no_failed_increment_and_counts_what_it_ran():
     # every converged curve point's iterations are among them, and the probes' besides
     assert d["newton_iterations"] > sum(s.iterations for s in r.steps)
     assert d["solver"]["material_updates"] > d["newton_iterations"]
+
+
+@pytest.mark.parametrize("model", ["elastic", "cap"])
+def test_frictionless_wall_slides_at_once_at_the_support_stress(model):
+    """mu = 0: nothing holds the column but the far end, so the platen moves it rigidly from
+    the start and the loaded-end stress is the support stress (a closed form)."""
+    case = _case(**{"material.model": model, "wall.mu": 0.0})
+    r = fem_mobilization(case)
+    assert r.bracket[0] == 0.0 and r.onset == r.bracket[1] <= 1e-3 * case.column.length
+    assert r.rigid_ratio >= RIGID_RATIO
+    assert r.sigma_load == pytest.approx(case.loading.support, rel=1e-10)
+    assert abs(sum(r.wall["friction_force"])) <= 1e-12 * r.force
+
+
+def test_kept_preload_slides_at_once_with_the_wall_at_its_coulomb_limit():
+    """A preload kept on (release 0): after the support stage every pressed wall node is
+    at its Coulomb limit, so the push slides at once; the loaded-end force is the support
+    force plus the fully mobilized friction mu N (weightless)."""
+    area = math.pi * 37.5**2
+    case = _case(**{"history.preload": 0.05, "history.release": 0.0})
+    r = fem_mobilization(case)
+    assert r.held and r.bracket[0] == 0.0 and r.rigid_ratio >= RIGID_RATIO
+    friction, normal = sum(r.wall["friction_force"]), sum(r.wall["normal_force"])
+    assert friction == pytest.approx(case.wall.mu * normal, rel=1e-6)
+    assert r.force == pytest.approx(case.loading.support * area + friction, rel=1e-8)
+    assert r.sigma_load > case.loading.support

@@ -78,7 +78,7 @@ def test_full_release_elastic_free_bottom_slides_at_zero_force():
     for r in results:
         # elastic unloading keeps sigma_r / sigma_z at the loading ratio: like Janssen's
         # sigma_U = 0 the whole column unloads, the wall opens, nothing is locked in
-        assert r.held and r.sigma_load == 0.0
+        assert not r.held and r.slides_at_zero_force and r.sigma_load == 0.0
         assert abs(r.locked_in_wall_normal_force) < 1e-9 * 0.05 * AREA
         _check_balance(r)
     assert results[1].sigma_load == 2 * results[0].sigma_load
@@ -86,7 +86,9 @@ def test_full_release_elastic_free_bottom_slides_at_zero_force():
 
 def test_no_preload_free_bottom_slides_at_zero_force():
     r = _run(**{"history.bottom": "free"})
-    assert r.held and r.sigma_load == 0.0 and r.force == 0.0
+    assert not r.held and r.slides_at_zero_force and r.sigma_load == 0.0 and r.force == 0.0
+    d = r.to_dict()
+    assert d["held"] is False and d["not_held"]["reason"] == "slides at zero force"
 
 
 @pytest.mark.parametrize("release", [1.0, 0.5])
@@ -99,9 +101,10 @@ def test_frictionless_wall_locks_nothing_in(release):
     assert preload["wall_friction_force"] == 0.0
     assert preload["bottom_reaction"] == pytest.approx(0.05 * AREA, rel=1e-10)
     if release == 1.0:
-        assert r.held and abs(r.locked_in_wall_normal_force) < 1e-9 * 0.05 * AREA
+        assert r.slides_at_zero_force and abs(r.locked_in_wall_normal_force) < 1e-9 * 0.05 * AREA
     else:
         assert not r.held  # the stress left on top pushes it out of the tube
+        assert not r.slides_at_zero_force and "Coulomb capacity" in r.stages[-1].message
 
 
 def test_weighted_column_with_free_bottom_falls_out():

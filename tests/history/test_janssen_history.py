@@ -87,9 +87,26 @@ def test_push_after_history_janssen():
     assert sup.held and sup.sigma_load == janssen_mobilization(_case())["sigma_load"]
     # free bottom: weightless and fully released -> zero push; otherwise not held
     free = jh.janssen_history(_case(**{"history.preload": 0.05, "history.bottom": "free"}))
-    assert free.held and free.sigma_load == 0.0
+    assert not free.held and free.slides_at_zero_force and free.sigma_load == 0.0
     assert np.all(free.sigma_residual == 0.0)  # sigma_U = 0: the degenerate full release
     for over in ({"history.release": 0.5}, {"material.unit_weight": GAMMA}):
         h = jh.janssen_history(_case(**{"history.preload": 0.05, "history.bottom": "free",
                                         **over}))
         assert not h.held and h.sigma_load == 0.0
+
+
+@pytest.mark.parametrize("over", [{"history.release": 0.5}, {}, {"material.unit_weight": GAMMA}])
+def test_janssen_with_a_free_bottom_reports_the_free_bottom_answer(over):
+    """With a free bottom the far-end stress is zero, not loading.support: integrating the
+    slice equilibrium up from sigma_z(L) = 0 with friction proportional to sigma_z leaves
+    sigma_z = 0 (weightless) or negative (weight): no top stress is held, no push is needed."""
+    from granucol.mobilization import janssen_mobilization
+
+    case = _case(**{"history.preload": 0.05, "history.bottom": "free", **over})
+    r = janssen_mobilization(case)
+    assert r["held"] is False and r["sigma_load"] == 0.0 and r["force"] == 0.0
+    assert r["support"] == 0.0 and r["bottom"] == "free" and "free bottom" in r["reason"]
+    assert r["slides_at_zero_force"] is (not over)  # weightless, fully released
+    # the support model of the same case needs a push (what it reported before)
+    supported = janssen_mobilization(case.with_overrides({"history.bottom": "support"}))
+    assert supported["sigma_load"] > case.loading.support

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -25,7 +26,7 @@ from granucol.history.stages import (
     run_stage,
 )
 
-__all__ = ["HistoryRun", "detached", "history_given", "run_history"]
+__all__ = ["HistoryRun", "detached", "failed_at", "history_given", "limit_state", "run_history"]
 
 
 def history_given(case) -> bool:
@@ -88,12 +89,22 @@ class HistoryRun:
         return offset
 
     def go(self, name: str, system: StageSystem, fail_is_answer: bool = False) -> bool:
-        """Run one stage from the last state; a failure is an error unless it is an answer."""
+        """Run one stage from the last state; a failure is an error unless it is an answer.
+
+        ``fail_is_answer``: a stage that stops is an answer (the column is not held) only
+        where :func:`limit_state` shows that the wall's friction capacity is used up at the
+        load where it stopped; any other failure raises.
+        """
+        before = self.stages[-1].end if self.stages else None
         state = self.stages[-1].state if self.stages else system.initial_state()
         result = run_stage(name, system, state, on_step=self.on_step)
         self.stages.append(result)
-        if not result.held and not fail_is_answer:
-            raise ConvergenceError(f"history stage '{name}' did not converge: {result.message}")
+        if not result.held:
+            reason = limit_state(self, before, result) if fail_is_answer else None
+            if reason is None:
+                raise ConvergenceError(f"history stage '{name}' did not converge: "
+                                       f"{result.message}")
+            result.message = f"{reason} ({result.message})"
         return result.held
 
     def bottom_reactions(self) -> np.ndarray | None:
@@ -167,8 +178,7 @@ def _far_end_stage(run: HistoryRun, top_now: float) -> None:
         s = case.loading.support
         run.go("support", run.system(Face.platen(0.0), Face.traction(s) if s > 0 else Face.free(),
                                      extra=run.bottom_reactions(),
-                                     offset=run.offset_of(mesh.top_nodes)),
-               fail_is_answer=True)
+                                     offset=run.offset_of(mesh.top_nodes)))
         run.top_after, run.bottom_after = top_now, s
     else:
         # up with the support model: the top stress set to the weight on top of Fig 4.14,
@@ -176,7 +186,7 @@ def _far_end_stage(run: HistoryRun, top_now: float) -> None:
         s = case.loading.support
         system = run.system(Face.traction(s), Face.support())
         system.extra = top_now * system.f_top if top_now else None
-        run.go("support", system, fail_is_answer=True)
+        run.go("support", system)
         run.top_after, run.bottom_after = s, None
 
 
@@ -189,3 +199,55 @@ def detached(run: HistoryRun, top_stress: float) -> bool:
     area = math.pi * c.column.radius**2
     scale = 1e-12 * area * max(c.history.preload, c.loading.support, 1e-6 * c.material.E)
     return float(np.max(np.abs(run.state.lam_n), initial=0.0)) <= scale
+
+
+_FAILED_AT = re.compile(r"no convergence at t = ([0-9.eE+-]+)")
+
+
+def failed_at(message: str) -> float | None:
+    """The load parameter of the increment that did not converge, from the solver's message."""
+    m = _FAILED_AT.search(message)
+    return float(m.group(1)) if m else None
+
+
+def limit_state(run: HistoryRun, before, result: StageResult) -> str | None:
+    """Why a stage that stopped is the column's limit state, or None where it is not shown.
+
+    The friction the wall must carry (the demand: top force + weight - bottom force, the
+    converged states' wall friction) and what it can carry (the capacity: mu(p) times each
+    wall node's normal force, summed) are followed over the stage's last two converged
+    states (the stage before's end at t = 0 where the stage has one). Shown: the capacity
+    falls short of the demand at a converged state, or the gap capacity - demand shrinks and
+    its linear extrapolation reaches zero before the load parameter of the increment that
+    did not converge (every wall node then slips and the column has no equilibrium: its
+    rigid axial mode). Otherwise (a Newton failure with friction to spare) None.
+    """
+    points = ([before] if before is not None else []) + list(result.increments)
+    if not points:
+        return None
+    t_fail = failed_at(result.message)
+    if t_fail is None:
+        return None
+    mu = result.system.problem.wall.mu if result.system is not None else 0.0
+    state = result.state
+    phi, _ = result.system.contact.friction_force(state.lam_n)
+    free = result.system.tangent_free
+    total_n = float(np.sum(np.maximum(state.lam_n[free], 0.0)))
+    ratio = float(np.sum(phi[free])) / total_n if total_n > 0 else float(mu)
+    ts = ([0.0] if before is not None else []) + [p.t for p in result.increments]
+    gaps = [ratio * p.wall_normal_force - abs(p.wall_friction_force) for p in points]
+    scale = max(max(abs(p.wall_friction_force), ratio * abs(p.wall_normal_force),
+                    abs(p.top_force), abs(p.bottom_force), p.weight) for p in points)
+    scale = max(scale, 1e-300)
+    words = ("the column is not held: the wall friction needed reaches the wall's Coulomb "
+             "capacity (every wall node slipping, the column's rigid mode)")
+    if gaps[-1] <= 1e-9 * scale:
+        return f"{words} at t = {ts[-1]:.6g} of stage '{result.name}'"
+    if len(gaps) < 2 or ts[-1] <= ts[-2] or gaps[-1] >= gaps[-2]:
+        return None
+    t_zero = ts[-1] + gaps[-1] * (ts[-1] - ts[-2]) / (gaps[-2] - gaps[-1])
+    if t_zero <= t_fail * (1 + 1e-9):
+        return (f"{words} at t = {t_zero:.6g} of stage '{result.name}' (extrapolated from "
+                f"the last converged increments; friction {points[-1].wall_friction_force:.4g}"
+                f" N of {ratio * points[-1].wall_normal_force:.4g} N at t = {ts[-1]:.6g})")
+    return None

@@ -17,9 +17,12 @@ mobilization test (thesis 6.3.2b):
    the bottom) driven until the column slides as a rigid body, located by bisection as in
    :func:`granucol.mobilization.fem_mobilization`.
 
-A stage of step 4 that finds no equilibrium (a column that falls out when its support is
-taken away) is a physical answer: the result says the column is not held, in which stage,
-and ``sigma_load = 0``. A failure in another stage is a :class:`ConvergenceError`.
+A ``free`` stage that stops is a physical answer (a column that falls out when its support
+is taken away) only where :func:`granucol.history.driver.limit_state` shows the wall's
+friction capacity used up at the load where it stopped (every wall node slipping): the
+result says the column is not held, in which stage, and ``sigma_load = 0``. A column with
+nothing in it and nothing on its far end slides at zero force: not held either
+(``slides_at_zero_force``). Any other failure is a :class:`ConvergenceError`.
 
 Modules: :mod:`.driver` the stages before the push, :mod:`.push` the platen and its
 bisection, :mod:`.results` the result; this module composes them.
@@ -74,18 +77,27 @@ def history_mobilization(case, control: str = "displacement", contact: str = "ex
         return HistoryMobilization(held=False, failed_stage=failed.name,
                                    message=f"the column is not held: no equilibrium in stage "
                                            f"'{failed.name}' beyond {100 * reached:.3g} % of "
-                                           "its load change",
+                                           "its load change (the wall's friction capacity "
+                                           "used up)",
                                    solver_message=failed.message,
                                    push=None, push_steps=[], solver=run.counters.to_dict(),
                                    seconds=time.perf_counter() - start_time, **common)
     if stress_free_and_unheld(case, run):
-        # nothing left in the column and nothing on its far end: the column slides at once
+        # nothing left in the column and nothing on its far end: it slides at zero force,
+        # nothing holds it
         onset = slides_at_once(run, rough_platen)
-    else:
-        E, nu = case.material.E, case.material.nu
-        M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
-        d_guess = onset_scale(case, run) * case.column.length / M
-        onset = push_to_onset(run, rough_platen, tolerance, d_guess, on_step)
+        fem = _push_result(case, run, onset, control, area, common)
+        fem.seconds = time.perf_counter() - start_time
+        return HistoryMobilization(
+            held=False, failed_stage=run.stages[-1].name, slides_at_zero_force=True,
+            message="the column is not held: it slides at zero force (no wall pressure, "
+                    "no weight and nothing on either end after the history)",
+            push=fem, push_steps=onset.steps, seconds=fem.seconds,
+            solver=run.counters.to_dict(), **common)
+    E, nu = case.material.E, case.material.nu
+    M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
+    d_guess = onset_scale(case, run) * case.column.length / M
+    onset = push_to_onset(run, rough_platen, tolerance, d_guess, on_step)
     fem = _push_result(case, run, onset, control, area, common)
     fem.seconds = time.perf_counter() - start_time
     return HistoryMobilization(held=True, failed_stage=None, message="", push=fem,

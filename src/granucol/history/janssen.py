@@ -146,9 +146,10 @@ class JanssenHistory:
     mu: float
     bottom: str
     direction: str
-    held: bool  # the column has an equilibrium after the bottom stage (Janssen)
+    held: bool  # a push is needed to slide the column (False: it falls out or slides at 0)
     sigma_load: float  # push needed afterwards (0 when not held, see note)
     note: str
+    slides_at_zero_force: bool = False  # free bottom, weightless, nothing left on top
 
     @property
     def area(self) -> float:
@@ -165,7 +166,8 @@ class JanssenHistory:
             "locked_in_wall_normal_force": self.locked_in_wall_normal_force,
             "wall_friction_force": self.wall_friction_force, "weight": self.weight,
             "K": self.K, "K_unload": self.K_unload, "mu": self.mu, "bottom": self.bottom,
-            "direction": self.direction, "held": self.held, "sigma_load": self.sigma_load,
+            "direction": self.direction, "held": self.held,
+            "slides_at_zero_force": self.slides_at_zero_force, "sigma_load": self.sigma_load,
             "force": self.sigma_load * self.area, "note": self.note,
         }
 
@@ -193,8 +195,8 @@ def janssen_history(case, K_unload: float | None = None, points: int = 401) -> J
     ``K_unload`` is the lateral stress ratio on unloading (default: the loading K of
     ``janssen.K``). The push needed afterwards (``sigma_load``) is Janssen's eq 6.7 with
     the support on the far end (``history.bottom = "support"``), independent of the
-    history; with a free bottom it is 0 for a weightless column released fully, and the
-    column is not held otherwise.
+    history; with a free bottom the column is not held (``held`` False, ``sigma_load`` 0):
+    a weightless column released fully slides at zero force, any other falls out.
     """
     from granucol import janssen
     from granucol.errors import InputError
@@ -236,10 +238,10 @@ def janssen_history(case, K_unload: float | None = None, points: int = 401) -> J
                 "against the push everywhere, so Janssen's push does not depend on the "
                 "history (eq 6.7)")
     elif gamma == 0.0 and p_rel == 0.0:
-        held, sigma_load = True, 0.0
+        held, sigma_load = False, 0.0
         note = ("free bottom, weightless, nothing left on top: sigma_z = 0 spreads up from "
-                "the free end (friction proportional to sigma_z); Janssen needs no push. "
-                "The FE column keeps the radial stress locked in against the wall.")
+                "the free end (friction proportional to sigma_z); the column slides at zero "
+                "force, not held, Janssen needs no push")
     else:
         held, sigma_load = False, 0.0
         note = ("free bottom with weight or a stress left on top: no Janssen equilibrium "
@@ -251,4 +253,5 @@ def janssen_history(case, K_unload: float | None = None, points: int = 401) -> J
         bottom_stress_loaded=float(loaded[-1]), bottom_stress_residual=bottom_res,
         locked_in_wall_normal_force=normal, wall_friction_force=friction,
         weight=gamma * L * area, radius=R, K=K, K_unload=Ku, mu=mu, bottom=h.bottom,
-        direction=direction, held=held, sigma_load=sigma_load, note=note)
+        direction=direction, held=held, sigma_load=sigma_load, note=note,
+        slides_at_zero_force=h.bottom == "free" and gamma == 0.0 and p_rel == 0.0)

@@ -84,7 +84,7 @@ def push_to_onset(run: HistoryRun, rough_platen: bool, tolerance: float, d_guess
             on_step(inc)
 
     lo, hi = bracket_sliding(push, first, d_guess, 0.5 * push.run.case.column.length, seen)
-    found = locate_sliding(push, lo, hi, tolerance)
+    found = locate_sliding(push, lo, hi, tolerance, scale=d_guess)
     ran = push.system.counters.since(before)
     return Onset(push, found.step, found.record, steps, found.bracket, found.rigid_ratio,
                  ran.newton_iterations)

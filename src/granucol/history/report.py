@@ -39,7 +39,8 @@ def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float 
 
     - ``sigma_load_vs_preload[model]``: ``preload``, ``support`` (sigma_load with the
       support model after the history), ``free`` (free bottom; 0 when not held),
-      ``held_free``, ``locked_in_wall_normal_force`` (after the release),
+      ``held_free``, ``slides_free`` (the free-bottom column slides at zero force),
+      ``locked_in_wall_normal_force`` (after the release),
       ``plastic_strain`` (max |eps_v_p| after the release);
     - ``support_model[model]``: sigma_load of today's support-stress analysis (no
       history), the Janssen value (eq 6.7) and their ratio; ``measured_gap``: the thesis's
@@ -73,7 +74,7 @@ def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float 
         out["support_model"][model] = {"sigma_load": today_value, "janssen": janssen,
                                        "ratio_to_janssen": today_value / janssen}
         rows: dict[str, list] = {k: [] for k in ("preload", "support", "free", "held_free",
-                                                  "locked_in_wall_normal_force",
+                                                  "slides_free", "locked_in_wall_normal_force",
                                                   "plastic_strain")}
         for p in preloads:
             over = {"history.preload": p, "history.release": rel}
@@ -87,6 +88,8 @@ def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float 
             rows["support"].append(math.nan if isinstance(sup, Exception) else sup.sigma_load)
             rows["free"].append(math.nan if isinstance(free, Exception) else free.sigma_load)
             rows["held_free"].append(None if isinstance(free, Exception) else free.held)
+            rows["slides_free"].append(not isinstance(free, Exception)
+                                       and free.slides_at_zero_force)
             ok = sup if not isinstance(sup, Exception) else free
             rows["locked_in_wall_normal_force"].append(
                 math.nan if isinstance(ok, Exception) else ok.locked_in_wall_normal_force)

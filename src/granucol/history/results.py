@@ -33,17 +33,20 @@ class HistoryMobilization:
     material: str
     control: str = "displacement"
     solver_message: str = ""
+    # a column with nothing in it and nothing on its far end: it slides at zero force, and is
+    # not held (held False, sigma_load 0, the push's zero-force onset kept)
+    slides_at_zero_force: bool = False
     # what the whole history and push ran (granucol.fem.SolverCounters.to_dict)
     solver: dict[str, int] = field(default_factory=dict)
 
     # the attributes of FemMobilization that studies, the CLI and the plots read
     @property
     def sigma_load(self) -> float:
-        return self.push.sigma_load if self.push is not None else 0.0
+        return self.push.sigma_load if self.push is not None and self.held else 0.0
 
     @property
     def force(self) -> float:
-        return self.push.force if self.push is not None else 0.0
+        return self.push.force if self.push is not None and self.held else 0.0
 
     @property
     def force_balance_error(self) -> float:
@@ -102,6 +105,8 @@ class HistoryMobilization:
         c = self.case
         if self.push is not None:
             out = self.push.to_dict()
+            if not self.held:  # slides at zero force
+                out.update(sigma_load=0.0, force=0.0)
         else:
             out = {"method": "fem", "sigma_load": 0.0, "force": 0.0,
                    "support": c.loading.support, "length": c.column.length,
@@ -116,6 +121,7 @@ class HistoryMobilization:
                if self.solver else {}),
             "seconds": self.seconds,
             "held": self.held,
+            "slides_at_zero_force": self.slides_at_zero_force,
             "history": self.history_rows(),
             "history_input": {"preload": c.history.preload, "release": c.history.release,
                               "bottom": c.history.bottom,
@@ -128,6 +134,8 @@ class HistoryMobilization:
         })
         if not self.held:
             out["not_held"] = {"stage": self.failed_stage, "message": self.message,
+                               "reason": ("slides at zero force" if self.slides_at_zero_force
+                                          else "limit state"),
                                "solver": self.solver_message}
         from granucol.history.janssen import janssen_history
 

@@ -196,9 +196,10 @@ def fem_mobilization(
         first = run.step_at(run.supported_start())
         trace.add(run.record(first))
         # first increments of a fifth of the elastic estimate of the onset displacement
-        lo, hi = bracket_sliding(run, first, sigma_j * case.column.length / M,
-                                 0.5 * case.column.length, lambda s, rec: trace.add(rec))
-        found = locate_sliding(run, lo, hi, tolerance)
+        d_guess = sigma_j * case.column.length / M
+        lo, hi = bracket_sliding(run, first, d_guess, 0.5 * case.column.length,
+                                 lambda s, rec: trace.add(rec))
+        found = locate_sliding(run, lo, hi, tolerance, scale=d_guess)
         onset = Onset(found.step.state, found.record, found.bracket, found.rigid_ratio)
     else:
         good, a, b = _bracket_equilibrium(run, trace, run.system.initial_state(), sigma_j)

@@ -17,9 +17,17 @@ __all__ = ["janssen_curves", "janssen_estimate", "janssen_mobilization"]
 
 
 def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict:
-    """Janssen mobilization of a case as a JSON-ready dict (MPa, N, mm), optional bounds."""
+    """Janssen mobilization of a case as a JSON-ready dict (MPa, N, mm), optional bounds.
+
+    With ``history.bottom = "free"`` the far end carries nothing (``loading.support`` is
+    ignored) and Janssen's model is degenerate (:mod:`granucol.history.janssen`): the
+    column is not held (it falls out, or slides at zero force), ``sigma_load = 0``,
+    ``"held": false`` and ``"reason"`` say so; bounds are refused (exit 2).
+    """
     column = janssen.column_from_case(c)
     length = c.column.length
+    if c.history.bottom == "free":
+        return _free_bottom(c, column, bounds=bool(mu_range or k_range or phi_range))
     sigma_load = column.mobilization_stress(c.loading.support, length, c.loading.direction)
     result = {
         "method": "janssen",
@@ -52,6 +60,24 @@ def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict
             "at_min": bounds.at_min, "at_max": bounds.at_max,
         }
     return result
+
+
+def _free_bottom(c, column, bounds: bool) -> dict:
+    """Janssen's answer with a free bottom: not held, 0, and why (module granucol.history)."""
+    from granucol.history.janssen import janssen_history
+
+    if bounds:
+        raise InputError("bounds need the support model on the far end: history.bottom is "
+                         "'free'", field="history.bottom")
+    j = janssen_history(c)
+    return {
+        "method": "janssen", "sigma_load": j.sigma_load, "force": j.sigma_load * column.area,
+        "support": 0.0, "length": c.column.length, "direction": c.loading.direction,
+        "K": column.K, "mu": c.wall.mu, "radius": c.column.radius,
+        "unit_weight": c.material.unit_weight, "held": j.held,
+        "slides_at_zero_force": j.slides_at_zero_force, "bottom": "free", "reason": j.note,
+        "units": {"stress": "MPa", "force": "N", "length": "mm"},
+    }
 
 
 def janssen_curves(case, supports=None, lengths=None):

@@ -119,8 +119,12 @@ def bracket_sliding(drive: PlatenRun, first, d_guess: float, limit: float,
     at 5 (cheaper points miss one of these; 0.15 x 2.0 also cuts back at 150 x 50).
 
     Returns ``(lo, hi)``, (step, record) pairs: ``lo`` deforms, ``hi`` slides (the increment
-    after it is rigid). ``on_step(step, record)`` sees every loading step. Raises
-    ConvergenceError when nothing slides before the platen reaches ``limit``.
+    after it is rigid). A column that slides at once (the first increment is rigid and no
+    wall node of ``first`` is stuck: every pressed wall node already at the Coulomb limit,
+    or a frictionless wall) returns ``lo`` and ``hi`` both ``first``: the onset is at the
+    start, F_mob the loaded-end force of ``first``. ``on_step(step, record)`` sees every
+    loading step. Raises ConvergenceError when nothing slides before the platen reaches
+    ``limit``.
     """
     trail = [(first, drive.record(first))]
     dt = first_fraction * d_guess
@@ -194,14 +198,31 @@ def _predicted(br: _Bracket) -> float | None:
     return t_star if br.a < t_star < br.b else None
 
 
-def locate_sliding(drive: PlatenRun, lo, hi, tolerance: float, predictions: int = 3) -> Sliding:
+def locate_sliding(drive: PlatenRun, lo, hi, tolerance: float, predictions: int = 3,
+                   scale: float = 0.0) -> Sliding:
     """Narrow the bracket ``lo``-``hi`` to ``tolerance * b`` (module docstring).
 
     At most ``predictions`` secant predictions that miss are tried, then it bisects. The
     onset state is solved last from the final deforming state (an increment of at most
     the bracket width), as a bisection would reach it: a state on the plateau reached in
     one long increment carries that increment's discretization error.
+
+    A bracket of zero width (``hi`` is ``lo``: the column slides at once) has its onset
+    one probe increment of ``tolerance * scale`` after the start (``scale``: the platen
+    displacement scale of the run, e.g. the estimate of the onset displacement; it must be
+    > 0 for such a bracket): the state already sliding, so that a wall node whose axial
+    motion the platen prescribes (the loaded face's corner) carries its friction, which it
+    cannot before the platen moves. The rigid ratio is that of the probe increment.
     """
+    if hi[0].t <= lo[0].t:
+        if not scale > 0:
+            raise ConvergenceError("the column slides at once: no platen displacement scale "
+                                   "for the probe increment of the onset")
+        start = lo[0]
+        after = drive.advance(start.state, start.t + tolerance * scale)[-1]
+        record = drive.record(after)
+        return Sliding(after, record, (start.t, after.t),
+                       drive.velocity_ratio(drive.record(start), record))
     br = _Bracket(lo, hi, [(lo[0].t, stick_margin(drive.system, lo[0].state))])
     floor = tolerance * br.b  # an onset at the start (a column that slides at once)
     misses = 0

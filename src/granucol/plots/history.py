@@ -31,12 +31,18 @@ def sigma_load_vs_preload(sweep: dict, support_model: dict):
                 label=f"{model}: support after the history")
         free = np.asarray(rows["free"], float)
         held = np.array([h is True for h in rows["held_free"]])
+        slides = np.array(rows.get("slides_free", [False] * len(p)), dtype=bool)
+        fell = ~held & ~slides
         ax.plot(p, free, "--", color=colour, lw=1)
-        ax.plot(p[held], free[held], "s", color=colour, mfc="none", ms=9 - 3 * (i % 2),
-                label=f"{model}: free bottom, held")
-        if (~held).any():
-            ax.plot(p[~held], free[~held], "x", color=colour, ms=8,
-                    label=f"{model}: free bottom, not held (0)")
+        if held.any():
+            ax.plot(p[held], free[held], "s", color=colour, mfc="none", ms=9 - 3 * (i % 2),
+                    label=f"{model}: free bottom, held")
+        if slides.any():
+            ax.plot(p[slides], free[slides], "o", color=colour, mfc="none", ms=7,
+                    label=f"{model}: free bottom, slides at zero force")
+        if fell.any():
+            ax.plot(p[fell], free[fell], "x", color=colour, ms=8,
+                    label=f"{model}: free bottom, falls out (0)")
         ref = support_model.get(model, {})
         if np.isfinite(ref.get("sigma_load", np.nan)):
             ax.axhline(ref["sigma_load"], color=colour, ls=":",

@@ -32,13 +32,18 @@ def _held_text(flag) -> str:
     return "failed" if flag is None else ("held" if flag else "not held")
 
 
-def _free_text(flag, sigma_load: float) -> str:
-    """What a free-bottom run says: not held (falls out), or held at a (zero) force."""
+def _free_text(flag, sigma_load: float, slides: bool = False) -> str:
+    """What a free-bottom run says: slides at zero force, not held (falls out), or held."""
     if flag is None:
         return "failed"
-    if not flag:
-        return "not held"
-    return "slides at zero force" if sigma_load == 0 else "held"
+    if slides:
+        return "slides at zero force"
+    return "held" if flag else "not held"
+
+
+def _slides(rows: dict) -> list[bool]:
+    """Which free-bottom runs slide at zero force (False for data without the column)."""
+    return list(rows.get("slides_free", [False] * len(rows["held_free"])))
 
 
 def _numbers(case: Case, sweep: dict, shown: dict, preloads) -> dict:
@@ -53,8 +58,9 @@ def _numbers(case: Case, sweep: dict, shown: dict, preloads) -> dict:
                         for m in models},
          "after_max": {m: _max(table[m]["support"]) for m in models},
          "plastic": {m: _max(table[m]["plastic_strain"]) for m in models},
-         "free_words": {m: sorted({_free_text(h, f) for h, f in zip(
-             table[m]["held_free"], table[m]["free"], strict=True)}) for m in models},
+         "free_words": {m: sorted({_free_text(h, f, s) for h, f, s in zip(
+             table[m]["held_free"], table[m]["free"], _slides(table[m]), strict=True)})
+             for m in models},
          "partial_locked": {m: partial[m]["locked_in_wall_normal_force"][0] for m in models},
          "partial_support": {m: partial[m]["support"][0] for m in models},
          "partial_held": {m: partial[m]["held_free"][0] for m in models}}
@@ -124,7 +130,8 @@ def _sweep_table(n: dict, preloads) -> tuple[list[str], list[list[str]]]:
         row = [f"{p:g}"]
         for m in models:
             t = table[m]
-            free = fmt(t["free"][i]) + f" ({_free_text(t['held_free'][i], t['free'][i])})"
+            word = _free_text(t["held_free"][i], t["free"][i], _slides(t)[i])
+            free = fmt(t["free"][i]) + f" ({word})"
             row += [fmt(t["support"][i]), free, f"{t['locked_in_wall_normal_force'][i]:.2g}"]
         if "cap" in models:
             row.append(fmt(table["cap"]["plastic_strain"][i], 3))
