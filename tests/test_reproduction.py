@@ -9,10 +9,11 @@ For every row of :data:`reproduction_rows.ROWS` two tests run:
   the printed digits is the printed number. Round-off-level numbers (force-balance errors of
   1e-14 and below, which depend on BLAS and platform) are checked as bounds (at most ten times
   the printed value); the Appendix-B cap's numbers, whose last digits move with the BLAS kernel
-  through its loose regula falsi, within the tolerance that algorithm promises (10 CONV). Where a row has a physical check (closed form of eq 6.7, sigma_r = K
-  sigma_z, Mohr-Coulomb failure ratio, p / K for the elastic volumetric strain, Vieta for the
-  second root of eq 4.6, weight-volume relations, force balance of the FE column, linearity in
-  the support stress, CoV = std / mean ...), it runs with the comparison.
+  through its loose regula falsi, within the tolerance that algorithm promises (10 CONV).
+  Where a row has a physical check (closed form of eq 6.7, sigma_r = K sigma_z, Mohr-Coulomb
+  failure ratio, p / K for the elastic volumetric strain, Vieta for the second root of eq 4.6,
+  weight-volume relations, force balance of the FE column, linearity in the support stress,
+  CoV = std / mean ...), it runs with the comparison.
 
 Rows whose computation takes more than ~5 s on the 2-core development machine are marked
 ``slow`` (FEM long column and its variants, uniaxial strain with penalty contact, FEM

@@ -21,7 +21,7 @@ from granucol.fem import (
     WallContact,
     structured_mesh,
 )
-from granucol.fem.contact import WallSet
+from granucol.fem.contact import REVERSAL_SLIP, WallSet
 
 MAT = LinearElastic(15.0, 0.32)
 
@@ -190,6 +190,57 @@ def test_exact_reverse_sends_slip_along_its_own_friction_through_stick():
     right = WallSet(np.full(n, SLIP), -sigma, np.zeros(n, np.int64))
     u[sys_.wz[free[1]]] = 1e-3
     assert law.reverse(u, right, start) is None
+
+
+def test_early_reverse_takes_only_clear_wrong_slip_once_per_node():
+    """Within the iterations (``early``) only slip along the friction force above 1 % of the
+    wall's largest slip goes through stick, and a node reversed once is not again."""
+    sys_ = _system()
+    law, start = sys_.contact, sys_.initial_state()
+    n = sys_.wall_nodes.size
+    free = np.flatnonzero(sys_.tangent_free)
+    u = np.zeros(sys_.n_dofs)
+    sigma = np.ones(n)
+    u[sys_.wz[free[0]]] = 1e-3  # along its friction force, the largest slip
+    u[sys_.wz[free[1]]] = 0.5 * REVERSAL_SLIP * 1e-3  # along it too, but below 1 % of 1e-3
+    u[sys_.wz[free[2]]] = 0.5e-3  # along it, clearly, but reversed once already
+    flips = np.zeros(n, np.int64)
+    flips[free[2]] = 2
+    wset = WallSet(np.full(n, SLIP), sigma, flips)
+    back = law.reverse(u, wset, start, early=True)
+    assert back is not None
+    assert back.status[free[0]] == STICK
+    assert back.status[free[1]] == SLIP and back.status[free[2]] == SLIP
+    # at convergence the same set reverses every node moving along its friction force
+    final = law.reverse(u, wset, start)
+    assert all(final.status[free[:3]] == STICK)
+
+
+def test_a_creeping_first_increment_converges_through_the_early_reversal():
+    """The first increment of a stress-free cap column under its whole support stress (225 mm,
+    75 x 4: the mobilization test's fallback path) creeps with a node slipping along its own
+    friction force. The second rescue, with the early reversal, converges whatever the BLAS
+    rounding; the stage loop reaches it only after the plain rescue failed."""
+    from granucol import load_case
+    from granucol.fem import LoadPath, SolverOptions, iter_solve
+    from granucol.mobilization.fem import MobilizationRun
+
+    case = load_case().with_overrides({"loading.support": 0.010, "column.length": 225.0,
+                                       "mesh.nr": 75, "mesh.nz": 4})  # fmt: skip
+    run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
+    start = run.system.initial_state()
+    t = 3.9086245995000836e-05  # the minimum increment the cut-backs reach
+    path = LoadPath(t_end=t, dt=t, dt_max=t, dt_min=t)
+    last = list(iter_solve(run.problem, path, SolverOptions(), start=start,
+                           system=run.system))[-1]  # fmt: skip
+    assert last.state.t == t
+    state = last.state
+    # Coulomb at the wall: no slip node moves along its friction force, |lambda_t| <= mu lambda_n
+    s = state.u[run.system.wz] - start.u[run.system.wz]
+    slip = (state.status == SLIP) & run.system.tangent_free
+    assert np.all(np.sign(state.lam_t[slip]) * s[slip] <= 1e-9 * np.abs(s).max())
+    mu = case.wall.mu
+    assert np.all(np.abs(state.lam_t) <= mu * state.lam_n * (1 + 1e-9) + 1e-12)
 
 
 # ------------------------------------------------------------------ penalty Coulomb

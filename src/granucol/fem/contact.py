@@ -107,8 +107,11 @@ class ContactLaw(Protocol):
                     start: SolverState) -> None:  # fmt: skip
         """Add the law's linearization to the Newton matrix's CSR ``data`` (in place)."""
 
-    def reverse(self, u: np.ndarray, wset: WallSet, start: SolverState) -> WallSet | None:
-        """At convergence: a set that must be tried further (None: accept the iterate)."""
+    def reverse(self, u: np.ndarray, wset: WallSet, start: SolverState,
+                early: bool = False) -> WallSet | None:  # fmt: skip
+        """At convergence: a set that must be tried further (None: accept the iterate);
+        ``early``: the same within the iterations of a creeping Newton (see
+        ``SolverOptions.early_reversal``)."""
 
     def forces(self, u: np.ndarray, g: np.ndarray, wset: WallSet,
                start: SolverState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
@@ -180,6 +183,11 @@ class _Coulomb:
         corner_t, status = self.corner_friction(lam_n, u, start.u, status)
         lam_t[self.dofs.corner] = corner_t[self.dofs.corner]
         return lam_n, lam_t, status
+
+
+#: the slip along its own friction force, relative to the wall's largest slip of the increment,
+#: past which an early reversal sends a slipping node through stick
+REVERSAL_SLIP = 1e-2
 
 
 @dataclass(frozen=True)
@@ -265,12 +273,20 @@ class ExactCoulomb(_Coulomb):
         sel = coef[self.slot_owner] != 0.0
         data[self.slot_z[sel]] += coef[self.slot_owner[sel]] * data[self.slot_r[sel]]
 
-    def reverse(self, u, wset, start):
-        """Slipping nodes that move along their friction force (sigma s > 0) go to stick."""
+    def reverse(self, u, wset, start, early=False):
+        """Slipping nodes that move along their friction force (sigma s > 0) go to stick.
+
+        ``early`` (within the iterations, where the Newton creeps): only nodes that do so
+        by more than ``REVERSAL_SLIP`` of the wall's largest slip, once per node and
+        increment (``flips < 2``: a node that keeps changing cannot cycle).
+        """
         d = self.dofs
         s = u[d.wz] - start.u[d.wz]
-        tol = 1e-9 * max(float(np.max(np.abs(s), initial=0.0)), 1e-300)
+        s_scale = max(float(np.max(np.abs(s), initial=0.0)), 1e-300)
+        tol = (REVERSAL_SLIP if early else 1e-9) * s_scale
         wrong = (wset.status == SLIP) & d.tangent_free & (wset.sigma * s > tol)
+        if early:
+            wrong &= wset.flips < 2
         if not np.any(wrong):
             return None
         status = np.where(wrong, STICK, wset.status).astype(np.int64)
@@ -334,7 +350,7 @@ class PenaltyCoulomb(_Coulomb):
             # d(-lambda_t)/du_r = -sigma phi' kn in row u_z, column u_r
             data[self.entry_zr[slip]] += -sigma[slip] * dphi[slip] * kn
 
-    def reverse(self, u, wset, start):
+    def reverse(self, u, wset, start, early=False):
         return None
 
     def forces(self, u, g, wset, start):

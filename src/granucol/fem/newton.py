@@ -25,6 +25,12 @@ from granucol.fem.contact import ContactLaw, WallSet
 from granucol.fem.state import SLIP, NewtonFailure, SolverOptions, SolverState
 from granucol.fem.system import Evaluation, System
 
+#: a line search that keeps less than CRAWL_STEP of the Newton step, CRAWL_ITERATIONS times in
+#: a row, marks a Newton that creeps: with ``SolverOptions.early_reversal`` its contact set is
+#: then checked for slip along its own friction force
+CRAWL_STEP = 0.1
+CRAWL_ITERATIONS = 5
+
 
 @dataclass(frozen=True)
 class Increment:
@@ -176,8 +182,13 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
     ev = system.evaluate(u, start, t, "prediction")
     roundoff = 64.0 * np.sqrt(system.n_dofs) * np.finfo(float).eps
     length = max(system.mesh.radius, system.mesh.length)
+    crawled = 0  # consecutive line searches that kept less than CRAWL_STEP of the step
     for it in range(opts.max_iterations + 1):
         wset, changed = law.next_set(it == 0, u, ev.g, wset, start, f_ext)
+        if opts.early_reversal and crawled >= CRAWL_ITERATIONS:
+            reversed_set = law.reverse(u, wset, start, early=True)
+            if reversed_set is not None:
+                wset, changed, crawled = reversed_set, True, 0
         lin = _linearize(system, law, u, ev, wset, start, t)
         rnorm = float(np.linalg.norm(lin.residual[~lin.mask]))
         f_ref = max(float(np.linalg.norm(f_ext)), float(np.linalg.norm(ev.f_int)),
@@ -211,8 +222,9 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
                 u_a, ev_a)
 
         if opts.line_search and it > 0:
-            _, (u, ev) = line_search(trial, _merit(k, rnorm, lin.du_c), trial(1.0),
+            a, (u, ev) = line_search(trial, _merit(k, rnorm, lin.du_c), trial(1.0),
                                      opts.max_line_search)  # fmt: skip
+            crawled = crawled + 1 if a < CRAWL_STEP else 0
         else:
             u = u + du
             ev = system.evaluate(u, start, t)

@@ -77,12 +77,25 @@ class SolverOptions:
     slips along its own friction force must reverse those nodes and converge
     again, which the normal budget may not leave room for (the first increment
     of a soft column whose whole support stress acts at once).
+
+    ``early_reversal`` (set for a second rescue, when the first fails): once the
+    line search has kept less than a tenth of the Newton step five times in a
+    row, slipping nodes that move along their own friction force by more than
+    1 % of the wall's largest slip go through stick at once, not only at
+    convergence. A slip direction taken from an early iterate can leave a
+    contact set with no equilibrium near the iterates; the Newton then creeps
+    towards one, and whether it arrives within the budget depends on the last
+    bits of the linear algebra. The reversal ends the creep on every OpenBLAS
+    kernel tried. It is neither the default nor the first rescue: the fill stage
+    of a load history creeps for a few iterations too, converges in its first
+    rescue, and cycles with the early reversal.
     """
 
     rtol: float = 1e-10
     atol: float = 1e-12
     max_iterations: int = 30
     rescue_iterations: int = 90
+    early_reversal: bool = False
     line_search: bool = True
     max_line_search: int = 6
     linear_solver: str = "auto"

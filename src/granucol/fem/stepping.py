@@ -37,10 +37,14 @@ def _converged_increment(sys: System, opts: SolverOptions, path: LoadPath, state
     Returns it with the load parameter reached, the number of cut-backs and
     the last cut-back increment (None without one). Before giving up at the
     minimum increment, the smallest one is tried once more with
-    ``opts.rescue_iterations``.
+    ``opts.rescue_iterations``, and if that fails too, with ``early_reversal`` as well.
     """
     cutbacks, cut_dt = 0, None
-    attempt_opts, rescued = opts, opts.rescue_iterations <= opts.max_iterations
+    attempt_opts = opts
+    # the rescues of the minimum increment: a larger budget, then also the early reversal
+    rescues = [] if opts.rescue_iterations <= opts.max_iterations else [
+        dataclasses.replace(opts, max_iterations=opts.rescue_iterations),
+        dataclasses.replace(opts, max_iterations=opts.rescue_iterations, early_reversal=True)]
     while True:
         try:
             return increment(sys, attempt_opts, state, t_target), t_target, cutbacks, cut_dt
@@ -50,9 +54,8 @@ def _converged_increment(sys: System, opts: SolverOptions, path: LoadPath, state
                 log(f"step {state.step + 1}: cut back at t = {t_target:.6g} ({exc})")
             step = (t_target - state.t) * path.cutback
             if step < path.dt_min * (1 - 1e-9):
-                if not rescued:
-                    rescued = True
-                    attempt_opts = dataclasses.replace(opts, max_iterations=opts.rescue_iterations)
+                if rescues:
+                    attempt_opts = rescues.pop(0)
                     continue
                 raise ConvergenceError(
                     f"no convergence at t = {t_target:.6g} with the minimum increment "
