@@ -57,3 +57,35 @@ def test_figure_has_the_three_panels(data):
     fig = rd.figure(data)
     assert len(fig.axes) == 3
     assert len(fig.axes[2].lines) == len(data["mobilization"])
+
+
+def test_a_point_below_its_own_stick_slip_band_is_drawn_as_it_is_and_explained(data):
+    """F_mob is the force at the onset, the band 5-95 % of the force after it: the onset is
+    accepted at 90 % of the median after it, so F_mob >= 0.9 x the band's low end, and may
+    lie below the band (the stored L = 27 mm run: 0.224 N against 0.229-0.261 N)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from granucol.plots.dem import force_vs_length
+    from granucol.report.sections.dem import _band_note
+
+    runs = sorted(data["mobilization"], key=lambda r: r["height"])
+    below = [r for r in runs if r["force"] < r["stick_slip_band"][0]]
+    assert [round(r["height"]) for r in below] == [27]
+    for r in runs:
+        low, high = r["stick_slip_band"]
+        assert 0.9 * low <= r["force"] <= high
+        after = np.array(r["curve"]["force"])[np.argmin(np.abs(
+            np.array(r["curve"]["force"]) - r["force"])):]
+        assert np.percentile(after, [5, 95]) == pytest.approx([low, high], rel=1e-9)
+    note = _band_note(runs)
+    assert "L = 27 mm (F_mob 0.224 N below its band 0.229-0.261 N)" in note
+    assert "onset" in note and "90 %" in note
+    fig = force_vs_length(runs, data["janssen_law"], {})
+    ax = fig.axes[0]
+    (bars,) = [c for c in ax.collections if len(c.get_segments()) == len(runs)]
+    for seg, r in zip(bars.get_segments(), runs, strict=True):  # the band as it is
+        assert sorted(seg[:, 1]) == pytest.approx(sorted(r["stick_slip_band"]))
+        assert seg[0, 0] == pytest.approx(r["height"])
+    dots = [line for line in ax.lines if line.get_marker() == "o"]
+    assert dots[0].get_ydata() == pytest.approx([r["force"] for r in runs])

@@ -94,10 +94,12 @@ def test_beyond_the_available_memory_exits_2_whatever_the_limit(cli, monkeypatch
 
 def test_the_memory_estimate_bounds_what_lammps_takes():
     """A column of about 20,000 grains set up in LAMMPS in a fresh process: the resident
-    memory it adds stays below the estimate, and above a quarter of it."""
+    memory it adds (with the overlap check's arrays) stays below the estimate, and above a
+    quarter of it (measured 24 MiB against 36 MiB)."""
     script = """
-import resource, sys
+import sys
 import numpy as np
+import scipy.spatial  # imported by the overlap check: not a cost per grain
 from granucol import dem
 from granucol.cases import load_case
 from granucol.dem.column import Column
@@ -106,19 +108,24 @@ from granucol.dem.packing import grains_for, initial_positions
 from granucol.dem.params import parameters
 case = load_case("alumina-pmma", {"column.radius": "37.5 mm", "column.length": "40 mm",
                                   "dem.diameter": "2.3 mm"})
+import os
+def rss():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 dem.load_lammps()
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+before = rss()
 p = parameters(case, "fill")
 x, d = initial_positions(p, grains_for(p, 40.0), np.random.default_rng(1))
 with Column(p, x, d, 1000.0) as column:
     column.run_block()
-    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    column.max_overlap()
+    after = rss()
 print(estimate(case)["grains"], after - before, estimate(case)["memory_bytes"] - BASE_BYTES)
 """
     from granucol import dem
 
-    if not dem.available():
-        pytest.skip("LAMMPS is not installed")
+    if not dem.available() or not os.path.exists("/proc/self/statm"):
+        pytest.skip("LAMMPS is not installed, or no /proc")
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True, timeout=120).stdout.split()
     grains, used, estimated = (int(v) for v in out)

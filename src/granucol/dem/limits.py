@@ -4,9 +4,12 @@ The grain count is the fill's own (:func:`granucol.dem.packing.grains_for`: the 
 poured for the column length, 8 % above the packing fraction 0.62 it assumes), plus the
 spheres of the rigid plate and bottom disc of a push. The memory is a fixed part and a
 part per particle, measured here on LAMMPS 22Jul2025 (one process, ``units si``,
-``atom_style sphere``): 0.84-0.89 kB per grain set up (56,000 and 163,000 grains), taken
-as :data:`BYTES_PER_PARTICLE` = 2 kB for the neighbour lists of a settled packing and the
-arrays granucol reads back each output.
+``atom_style sphere``, resident memory from ``/proc/self/statm``): a column set up and run
+one block, with the arrays of the overlap check, adds 1.38 / 1.06 / 0.85 kB per grain at
+18,000 / 37,000 / 163,000 grains (a fixed 8 MiB of the LAMMPS instance spread over them),
+and 60,000 steps of settling added 8 % to a fill of 1,036 grains. Taken as
+:data:`BYTES_PER_PARTICLE` = 2 kB above :data:`BASE_BYTES` = 100 MiB (the process before
+its grains: 88 MB measured).
 
 Refused (exit 2, one line):
 

@@ -12,8 +12,10 @@ from granucol.plots import figure
 
 
 def force_vs_length(runs: list[dict], law: dict, fem: dict[str, tuple[list, list]]):
-    """F_mob against the column length: DEM (stick-slip band as error bars), the Janssen law
-    with weight for mu K assumed and fitted by the DEM Janssen test, and FEM points.
+    """F_mob against the column length: DEM (F_mob at the onset of sliding as dots, the
+    stick-slip band after the onset as a bar of its own, which need not contain the dot), the
+    Janssen law with weight for mu K assumed and fitted by the DEM Janssen test, and FEM
+    points.
 
     ``runs``: the DEM runs (``height``, ``force``, ``stick_slip_band``); ``law``: the Janssen
     curves (``length``, ``force_assumed``, ``force_fitted``, ``mu_K_assumed``,
@@ -26,9 +28,13 @@ def force_vs_length(runs: list[dict], law: dict, fem: dict[str, tuple[list, list
     heights = np.array([r["height"] for r in runs], float)
     forces = np.array([r["force"] for r in runs], float)
     band = np.array([r["stick_slip_band"] for r in runs], float).reshape(-1, 2).T
-    ax.errorbar(heights, forces, yerr=[np.clip(forces - band[0], 0, None),
-                                       np.clip(band[1] - forces, 0, None)],
-                fmt="o", color="C3", capsize=3, label="DEM F_mob (stick-slip band)")
+    # the band drawn as it is (5-95 % of the force after the onset), not as error bars of the
+    # dot: F_mob, the force at the onset, may lie below it (the onset is accepted at 90 % of
+    # the median force after it)
+    ax.errorbar(heights, band.mean(axis=0), yerr=(band[1] - band[0]) / 2, fmt="none",
+                ecolor="C3", elinewidth=4, alpha=0.35, capsize=0,
+                label="DEM stick-slip band (5-95 % of the force after the onset)")
+    ax.plot(heights, forces, "o", color="C3", label="DEM F_mob (force at the onset of sliding)")
     for i, (label, (lengths, values)) in enumerate(fem.items()):
         ax.plot(lengths, values, "s:", color=f"C{i}", mfc="none", label=label)
     ax.set_yscale("log")

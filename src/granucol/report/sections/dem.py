@@ -78,6 +78,26 @@ def _ratios(values) -> str:
     return ", ".join("n/a" if not math.isfinite(q) else f"{q:.2f}" for q in values)
 
 
+def _band_note(runs: list[dict]) -> str:
+    """What the stick-slip band is, and the DEM points that lie outside their own band."""
+    outside = []
+    for r in runs:
+        low, high = r["stick_slip_band"]
+        force = r["force"]
+        if math.isfinite(low) and math.isfinite(high) and not low <= force <= high:
+            side = "below" if force < low else "above"
+            outside.append(f"L = {r['height']:.0f} mm (F_mob {force:.3g} N {side} its band "
+                           f"{low:.3g}-{high:.3g} N)")
+    note = (" F_mob of the grains is the piston force at the onset of continuous sliding; the "
+            "stick-slip band is the 5-95 % range of the force after the onset, a different "
+            "quantity: the onset is accepted at a force of at least 90 % of the median force "
+            "after it, so a column whose onset falls on a low point of the stick-slip has its "
+            "F_mob below its band.")
+    if outside:
+        note += " Here: " + "; ".join(outside) + "."
+    return note
+
+
 def _text(data: dict, reduction: dict | None, heights: list[float], ratio_assumed: list,
           fem: dict[str, list[float]]) -> str:
     law, test = data["janssen_law"], data["janssen_test"]
@@ -98,6 +118,7 @@ def _text(data: dict, reduction: dict | None, heights: list[float], ratio_assume
         + "; ".join(f"{_ratios(ratio_fem[m])} x the FEM ({m}, computed here at the same "
                     "heights, tube, weight and far end, coarse mesh)" for m in fem)
         + "."
+        + _band_note(sorted(data["mobilization"], key=lambda r: r["height"]))
         + (" No support stress anywhere: the weight alone loads the column, for the grains "
            "and for the continua." if top == 0 else "")
         + "".join(f" The FEM ({m}) did not converge at L = "
@@ -139,7 +160,10 @@ def dem_section(case: Case, quick: bool = False, full: bool = False) -> Section:
     sec.tables.append(("F_mob against L: DEM, Janssen with weight, FEM", header, body))
     fem_lines = {f"FEM ({m}, this run)": (heights, fem[m]) for m in models}
     sec.figures += [
-        ("F_mob against L: DEM, Janssen with weight (mu K assumed and fitted), FEM",
+        ("F_mob against L: DEM (dots: F_mob, the force at the onset of continuous sliding; "
+         "bars: the stick-slip band, 5-95 % of the force after the onset, which lies above "
+         "the dot where the onset fell on a low point of the stick-slip), Janssen with weight "
+         "(mu K assumed and fitted), FEM",
          dplots.force_vs_length(runs, law, fem_lines)),
         ("Janssen saturation curve of the grains",
          dplots.janssen_saturation(data["janssen_test"])),
