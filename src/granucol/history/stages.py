@@ -39,8 +39,8 @@ from granucol.fem import (
     iter_solve,
 )
 
-__all__ = ["Increment", "StageResult", "StageSystem", "face_reactions", "record", "run_stage",
-           "stage_start"]
+__all__ = ["RETRY_TANGENT_FLOOR", "Increment", "StageResult", "StageSystem", "face_reactions",
+           "record", "run_stage", "stage_start"]
 
 
 class StageSystem(System):
@@ -206,27 +206,46 @@ class StageResult:
         }
 
 
+#: the tangent floor of a stage's second try (:func:`run_stage`), against the solver's 1e-4
+RETRY_TANGENT_FLOOR = 1e-2
+
+
 def run_stage(name: str, system: System, state: SolverState, increments: int = 4,
               min_fraction: float = 1e-3,
               on_step: Callable[[Increment], None] | None = None) -> StageResult:
     """Solve one stage from ``state`` (t = 0 to 1); a failure is recorded, not raised.
 
     The result has ``held = False`` and the solver's message when an increment does not
-    converge above ``min_fraction`` of the stage; every converged increment is kept.
+    converge above ``min_fraction`` of the stage; every converged increment is kept. A
+    stage that stops is solved once more from its start (the first try's increments
+    dropped) with the Newton matrix's tangent floor at :data:`RETRY_TANGENT_FLOOR` of the
+    elastic stiffness (the material points whose tangent is weaker: a cap column unloaded
+    towards zero stress, near the apex of its cone). The floor changes the Newton matrix
+    only, not the residual: a converged state is an equilibrium to the same tolerance
+    either way.
     """
+    from granucol.fem import SolverOptions
+
     start_time = time.perf_counter()
     result = StageResult(name, system=system, state=state)
-    path = LoadPath(t_end=1.0, dt=1.0 / increments, dt_max=1.0 / increments,
-                    dt_min=min_fraction, easy_iterations=25, growth=2.0)
-    try:
-        for step in iter_solve(system.problem, path, start=stage_start(state, system),
-                                system=system):
-            inc = record(name, system, step)
-            result.increments.append(inc)
-            result.state, result.last_step = step.state, step
-            if on_step is not None:
-                on_step(inc)
-    except ConvergenceError as exc:
-        result.held, result.message = False, str(exc)
+    first = stage_start(state, system)
+    # resumed from the first try's last state the second try stalls where the first did
+    # (measured: the cap's full release on 75 x 25); from the start it converges
+    for options in (None, SolverOptions(tangent_floor=RETRY_TANGENT_FLOOR)):
+        result.increments, result.state, result.last_step = [], state, None
+        path = LoadPath(t_end=1.0, dt=1.0 / increments, dt_max=1.0 / increments,
+                        dt_min=min_fraction, easy_iterations=25, growth=2.0)
+        try:
+            for step in iter_solve(system.problem, path, options, start=first, system=system):
+                inc = record(name, system, step)
+                result.increments.append(inc)
+                result.state, result.last_step = step.state, step
+                if on_step is not None:
+                    on_step(inc)
+        except ConvergenceError as exc:
+            result.held, result.message = False, str(exc)
+            continue
+        result.held, result.message = True, ""
+        break
     result.seconds = time.perf_counter() - start_time
     return result
