@@ -226,8 +226,8 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                      as_json: JsonOption = False, out: OutOption = None,
                      threads: ThreadsOption = 1,
                      speed: Annotated[str | None, typer.Option(
-                         "--speed", help="Push speed, units allowed (default: from "
-                         "--inertial-number)")] = None,
+                         "--speed", help="Push speed, e.g. '4 mm/s' (a plain number: mm/s; "
+                         "default: from --inertial-number)")] = None,
                      inertial: Annotated[float, typer.Option(
                          "--inertial-number", help="Target inertial number of the push.")] = 1e-3,
                      check_speed: Annotated[bool, typer.Option(
