@@ -8,8 +8,9 @@ part per particle, measured here on LAMMPS 22Jul2025 (one process, ``units si``,
 one block, with the arrays of the overlap check, adds 1.38 / 1.06 / 0.85 kB per grain at
 18,000 / 37,000 / 163,000 grains (a fixed 8 MiB of the LAMMPS instance spread over them),
 and 60,000 steps of settling added 8 % to a fill of 1,036 grains. Taken as
-:data:`BYTES_PER_PARTICLE` = 2 kB above :data:`BASE_BYTES` = 100 MiB (the process before
-its grains: 88 MB measured).
+:data:`BYTES_PER_PARTICLE` = 2 kB above :data:`BASE_BYTES` = 256 MiB (the process before
+its grains: the peak of a tiny ``dem janssen --out`` run is 245 MB, of the reference case's
+3,159 grains 245 MB too).
 
 Refused (exit 2, one line):
 
@@ -28,8 +29,9 @@ from granucol.errors import InputError
 
 #: bytes per particle (grain or plate sphere) a LAMMPS run of granucol needs, with a margin
 BYTES_PER_PARTICLE = 2048
-#: bytes of a DEM process before its grains: Python, numpy, scipy, LAMMPS (measured 88 MB)
-BASE_BYTES = 100 * 2**20
+#: bytes of a DEM process before its grains: Python, numpy, scipy, LAMMPS, and the writers of
+#: --out (measured peaks of tiny runs: 127 MB dem fill, 163 MB dem janssen, 245 MB with --out)
+BASE_BYTES = 256 * 2**20
 
 
 def _disc_spheres(radius: float, spacing: float) -> int:
