@@ -294,3 +294,16 @@ def test_peak_memory_of_the_checks_is_small(cli):
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     _exit_2(cli, "dem", "fill", "--set", "dem.diameter=0.01mm")
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 32 * 1024  # KiB
+
+
+@pytest.mark.usefixtures("lammps_available")
+def test_a_run_killed_during_the_fill_fills_again_on_resume(cli_json, tmp_path):
+    args = ["dem", "janssen", *TINY, "--stages", "3", "--out", str(tmp_path)]
+    first = cli_json(*args, "--keep-checkpoint")
+    stored = tmp_path / "checkpoint-dem-janssen"
+    (stored / "packing.npz").unlink()  # what a kill during the fill leaves: the inputs only
+    assert [p.name for p in stored.iterdir()] == ["checkpoint.json"]
+    again = cli_json(*args, "--resume")
+    assert again["resumed"] == []
+    assert _without_times(again) == _without_times(first)  # same seed, same packing
+    assert again["static_balance_error"] < 0.03  # bottom + wall friction = weight
