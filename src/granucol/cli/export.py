@@ -37,16 +37,35 @@ ContactOption = Annotated[
 
 
 def check_contact(kind: str) -> str:
-    from granucol.export.deck import CONTACT_KINDS
+    from granucol.export.tube import CONTACT_KINDS
 
     if kind not in CONTACT_KINDS:
         raise InputError(f"must be {' or '.join(CONTACT_KINDS)}, got {kind!r}", field="--contact")
     return kind
 
+
 #: the parameters of granucol.export (and the granucol.fem.problems it calls) -> the options
 EXPORT_FLAGS = {"model": "--model", "length": "--length", "displacement": "--displacement",
                 "steps": "--steps", "path": "--path", "dialect": "--dialect",
                 "contact": "--penalty"}
+
+
+def _check_options(problem: str, format_: str, dialect: str, steps: int | None, penalty: float,
+                   contact_kind: str) -> None:  # fmt: skip
+    from granucol.export import DIALECTS, PROBLEMS
+
+    if problem not in PROBLEMS:
+        raise InputError(f"must be one of {', '.join(PROBLEMS)}, got {problem!r}",
+                         field="PROBLEM")
+    if format_ != "inp":
+        raise InputError(f"must be inp, got {format_!r}", field="--format")
+    if dialect not in DIALECTS:
+        raise InputError(f"must be abaqus or calculix, got {dialect!r}", field="--dialect")
+    if steps is not None and steps < 1:
+        raise InputError(f"must be >= 1, got {steps}", field="--steps")
+    if not penalty > 0:
+        raise InputError(f"must be > 0, got {penalty:g}", field="--penalty")
+    check_contact(contact_kind)
 
 
 def export_command(
@@ -89,20 +108,9 @@ def export_command(
     --substitute-elastic; a mobilization with a load history (history.preload,
     history.bottom=free), which the one-step deck does not write.
     """
-    from granucol.export import DIALECTS, PROBLEMS, ContactSettings, export_problem
+    from granucol.export import ContactSettings, export_problem
 
-    if problem not in PROBLEMS:
-        raise InputError(f"must be one of {', '.join(PROBLEMS)}, got {problem!r}",
-                         field="PROBLEM")
-    if format_ != "inp":
-        raise InputError(f"must be inp, got {format_!r}", field="--format")
-    if dialect not in DIALECTS:
-        raise InputError(f"must be abaqus or calculix, got {dialect!r}", field="--dialect")
-    if steps is not None and steps < 1:
-        raise InputError(f"must be >= 1, got {steps}", field="--steps")
-    if not penalty > 0:
-        raise InputError(f"must be > 0, got {penalty:g}", field="--penalty")
-    check_contact(contact_kind)
+    _check_options(problem, format_, dialect, steps, penalty, contact_kind)
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     L = quantity_option(length, "length", "--length")

@@ -34,6 +34,38 @@ verify_app = command_group("verify", "Compare granucol with independent solvers.
 EXIT_DIFFERENCE = 4
 
 
+def _check_options(problems: tuple[str, ...], penalty: float, stick: float, tolerance: float,
+                   path: str, contact_kind: str) -> None:  # fmt: skip
+    from granucol.export import PATHS
+    from granucol.validation.calculix import DEFAULT_MESHES
+
+    for p in problems:
+        if p not in DEFAULT_MESHES:
+            raise InputError(f"must be one of {', '.join(DEFAULT_MESHES)}, got {p!r}",
+                             field="--problem")
+    if not (penalty > 0 and stick > 0):
+        raise InputError("must be > 0", field="--penalty" if not penalty > 0 else "--stick")
+    if not tolerance > 0:
+        raise InputError(f"must be > 0, got {tolerance:g}", field="--tolerance")
+    if path not in PATHS:
+        raise InputError(f"must be {' or '.join(PATHS)}, got {path!r}", field="--path")
+    check_contact(contact_kind)
+
+
+def _render(heading: str, comparisons: list[dict], results: list, outputs) -> None:
+    con = console()
+    con.print(heading)
+    width = max(len(x["quantity"]) for x in comparisons)
+    con.print(f"  {'quantity':<{width}}  {'granucol':>12}  {'calculix':>12}  {'rel. diff':>9}")
+    for x in comparisons:
+        con.print(f"  {x['quantity']:<{width}}  {x['granucol']:>12.6g}  "
+                  f"{x['calculix']:>12.6g}  {x['relative_difference']:>9.2e}")
+    for r in results:
+        con.print(f"  {r.problem}: mesh {r.mesh[0]} x {r.mesh[1]}, granucol "
+                  f"{r.seconds_granucol:.2f} s, ccx {r.seconds_calculix:.2f} s")
+    print_each_written(con, outputs)
+
+
 @verify_app.command("calculix")
 def calculix_command(
     case: CaseOption = DEFAULT_CASE,
@@ -65,22 +97,12 @@ def calculix_command(
     Exit code 4 when a relative difference exceeds --tolerance (default 5e-4, the
     tests' bound), 3 when ccx does not converge, 2 for bad input or a missing ccx.
     """
-    from granucol.export import PATHS, ContactSettings
+    from granucol.export import ContactSettings
     from granucol.io import write_json
-    from granucol.validation.calculix import DEFAULT_MESHES, ccx_executable, verify
+    from granucol.validation.calculix import ccx_executable, verify
 
     problems = tuple(problem or ("long-column", "mobilization"))
-    for p in problems:
-        if p not in DEFAULT_MESHES:
-            raise InputError(f"must be one of {', '.join(DEFAULT_MESHES)}, got {p!r}",
-                             field="--problem")
-    if not (penalty > 0 and stick > 0):
-        raise InputError("must be > 0", field="--penalty" if not penalty > 0 else "--stick")
-    if not tolerance > 0:
-        raise InputError(f"must be > 0, got {tolerance:g}", field="--tolerance")
-    if path not in PATHS:
-        raise InputError(f"must be {' or '.join(PATHS)}, got {path!r}", field="--path")
-    check_contact(contact_kind)
+    _check_options(problems, penalty, stick, tolerance, path, contact_kind)
     c = resolve_case(case, set_)
     outputs = Outputs(out)
     exe = ccx_executable()
@@ -114,21 +136,9 @@ def calculix_command(
     }
     outputs.write("verify-calculix.json", lambda p: write_json(p, payload))
 
-    def render() -> None:
-        con = console()
-        con.print(f"granucol vs CalculiX ({exe}), case '{c.name}', wedge correction "
-                  f"{'on' if wedge_correction else 'off'}")
-        width = max(len(x["quantity"]) for x in comparisons)
-        con.print(f"  {'quantity':<{width}}  {'granucol':>12}  {'calculix':>12}  {'rel. diff':>9}")
-        for x in comparisons:
-            con.print(f"  {x['quantity']:<{width}}  {x['granucol']:>12.6g}  "
-                      f"{x['calculix']:>12.6g}  {x['relative_difference']:>9.2e}")
-        for r in results:
-            con.print(f"  {r.problem}: mesh {r.mesh[0]} x {r.mesh[1]}, granucol "
-                      f"{r.seconds_granucol:.2f} s, ccx {r.seconds_calculix:.2f} s")
-        print_each_written(con, outputs)
-
-    emit(payload, as_json, render)
+    heading = (f"granucol vs CalculiX ({exe}), case '{c.name}', wedge correction "
+               f"{'on' if wedge_correction else 'off'}")
+    emit(payload, as_json, lambda: _render(heading, comparisons, results, outputs))
     if not passed:
         sys.stderr.write(f"error: {worst['quantity']}: relative difference "
                          f"{worst['relative_difference']:.3g} exceeds --tolerance {tolerance:g}\n")

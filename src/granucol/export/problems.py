@@ -104,6 +104,25 @@ def mobilization_travel(case: Any, model: str) -> float:
     return MOBILIZATION_TRAVEL * strain * case.column.length
 
 
+def _mobilization_setup(case: Any, name: str, chosen: str, displacement: float | None,
+                        steps: int | None, comments: list[str]):  # fmt: skip
+    """The mobilization problem written as ``name``, its step and the platen travel (mm)."""
+    check_history(case)
+    if name != case.material.model:
+        case = case.with_overrides({"material.model": name})
+    travel = displacement if displacement is not None else mobilization_travel(case, name)
+    if not (travel > 0 and math.isfinite(travel)):
+        raise InputError(f"must be > 0, got {travel:g} mm", field="displacement")
+    prob = mobilization_problem(case, travel, rough_platen=False, path=chosen)
+    what = ("support, weight and platen ramped together" if chosen == "proportional"
+            else "support held, platen pushed")
+    step_list = [StepSpec("PUSH", 1.0, increments=steps if steps is not None else 20,
+                          description=f"mobilization: {what} ({travel:.6g} mm)")]
+    comments.append(f"mobilization path '{chosen}': {what}; loaded end "
+                    f"{'top' if case.loading.direction == 'down' else 'bottom'}")
+    return prob, step_list, travel
+
+
 def export_problem(
     case: Any,
     problem: str,
@@ -158,23 +177,11 @@ def export_problem(
         title = "granucol uniaxial-strain (thesis 6.2.1)"
         prob = setup.problem
     else:
-        check_history(case)
         name = written
-        if name != case.material.model:
-            case = case.with_overrides({"material.model": name})
         chosen = path or ("proportional" if dialect == "calculix" else "granucol")
-        travel = displacement if displacement is not None else mobilization_travel(case, name)
-        if not (travel > 0 and math.isfinite(travel)):
-            raise InputError(f"must be > 0, got {travel:g} mm", field="displacement")
-        prob = mobilization_problem(case, travel, rough_platen=False, path=chosen)
-        n = steps if steps is not None else 20
-        what = ("support, weight and platen ramped together" if chosen == "proportional"
-                else "support held, platen pushed")
-        step_list = [StepSpec("PUSH", 1.0, increments=n,
-                              description=f"mobilization: {what} ({travel:.6g} mm)")]
+        prob, step_list, travel = _mobilization_setup(case, name, chosen, displacement, steps,
+                                                      comments)  # fmt: skip
         title = "granucol mobilization (thesis 6.3.2b)"
-        comments.append(f"mobilization path '{chosen}': {what}; loaded end "
-                        f"{'top' if case.loading.direction == 'down' else 'bottom'}")
     deck = write_problem(prob, step_list, dialect, title, case.material, name, contact,
                          comments)
     deck.problem = problem
