@@ -222,7 +222,8 @@ def run_stage(name: str, system: System, state: SolverState, increments: int = 4
     elastic stiffness (the material points whose tangent is weaker: a cap column unloaded
     towards zero stress, near the apex of its cone). The floor changes the Newton matrix
     only, not the residual: a converged state is an equilibrium to the same tolerance
-    either way.
+    either way. The second try's absolute tolerance is 1e-10 of the history's largest load
+    (``1e-4 * force_scale`` of a :class:`StageSystem`), against the solver's 1e-12 N.
     """
     from granucol.fem import SolverOptions
 
@@ -231,7 +232,14 @@ def run_stage(name: str, system: System, state: SolverState, increments: int = 4
     first = stage_start(state, system)
     # resumed from the first try's last state the second try stalls where the first did
     # (measured: the cap's full release on 75 x 25); from the start it converges
-    for options in (None, SolverOptions(tangent_floor=RETRY_TANGENT_FLOOR)):
+    # the second try also judges the residual against the loads of the history (the
+    # system's force scale is 1e-6 of the largest), not only against the forces left in the
+    # column, which vanish at a full release (50 x 150: the Newton stalls at a residual of
+    # 4.6e-10 N at t = 0.988 of the release otherwise)
+    retry = SolverOptions(tangent_floor=RETRY_TANGENT_FLOOR,
+                          atol=max(SolverOptions.atol,
+                                   1e-4 * getattr(system, "force_scale", 0.0)))
+    for options in (None, retry):
         result.increments, result.state, result.last_step = [], state, None
         path = LoadPath(t_end=1.0, dt=1.0 / increments, dt_max=1.0 / increments,
                         dt_min=min_fraction, easy_iterations=25, growth=2.0)
