@@ -77,3 +77,23 @@ def test_full_release_reaches_zero_stress_on_the_reference_mesh(model):
     assert r.held and r.force_balance_error < 1e-8
     friction = sum(r.wall["friction_force"])
     assert r.force == pytest.approx(case.loading.support * AREA + friction, rel=1e-6)
+
+
+@pytest.mark.parametrize("sets", [{"wall.mu": "0"},
+                                  {"history.preload": "0.05MPa", "history.release": "0"}])
+def test_cli_answers_a_column_that_slides_at_once(cli, sets):
+    """Rows of the inputs that crashed (IndexError, exit 1): exit 0 with a rigid onset at the
+    start; frictionless, the support stress (nothing else holds the column)."""
+    import json
+
+    args = ["mobilize", "--method", "fem", "--json"]
+    for key, value in {**COARSE, **sets}.items():
+        args += ["--set", f"{key}={value}"]
+    code, out, err = cli(*args)
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["onset_bracket"][0] == 0.0 and data["rigid_ratio"] >= RIGID_RATIO
+    if "wall.mu" in sets:
+        assert data["sigma_load"] == pytest.approx(data["support"], rel=1e-10)
+    else:
+        assert data["held"] is True and data["sigma_load"] > data["support"]
