@@ -16,6 +16,7 @@ from granucol.cli.common import (
     command_group,
     console,
     emit,
+    option_names,
     print_written,
     progress,
     quantity_option,
@@ -70,12 +71,17 @@ def _checked(case, mode: str, command: str) -> None:
 
 
 def _holding(outputs: Outputs):
-    """Hold ``--out`` for the run (a second run into it exits 2), nothing without it."""
+    """Hold ``--out`` for the run (a second run into it exits 2), nothing without it; the
+    stored stages' errors name ``--resume``."""
     import contextlib
 
     from granucol.io import hold_folder
 
-    return hold_folder(outputs.folder) if outputs.folder is not None else contextlib.nullcontext()
+    stack = contextlib.ExitStack()
+    stack.enter_context(option_names({"resume": "--resume"}))
+    if outputs.folder is not None:
+        stack.enter_context(hold_folder(outputs.folder))
+    return stack
 
 
 def _stages(outputs: Outputs, command: str, inputs: dict):
@@ -282,33 +288,34 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
             outputs.write("dem-mobilize.json", lambda path: write_json(path, payload))
         store.finish(keep_checkpoint)
 
-    def render() -> None:
-        con = console()
-        lo, hi = payload["stick_slip_band"]
-        far = (f"pushed up, top weight {payload['top_force']:.4g} N"
-               if payload["direction"] == "up" else
-               f"pushed down, bottom support {payload['support_force']:.4g} N"
-               if run.history.bottom == "support" else "pushed down, free bottom")
-        con.print(f"DEM mobilization of '{c.name}' ({far}): {payload['particles']} grains, "
-                  f"L = {payload['height']:.1f} mm, weight {payload['weight']:.4g} N")
-        if reduction is not None:
-            con.print(f"  reduced: column.length {reduction['column.length'][0]:g} -> "
-                      f"{reduction['column.length'][1]:g} mm ({reduction['reason']})")
-        if not payload["held"]:
-            con.print("  the column is not held: it slid out when its bottom was taken "
-                      "away (F_mob = 0)")
-        state = "onset of continuous sliding" if payload["sliding"] else "NO continuous sliding"
-        con.print(f"  F_mob = {payload['force']:.4g} N ({state}), sigma_load = "
-                  f"{payload['sigma_load']:.4g} MPa, stick-slip band [{lo:.4g}, {hi:.4g}] N, "
-                  f"max {payload['force_max']:.4g} N")
-        con.print(f"  push {payload['speed']:.3g} mm/s, inertial number "
-                  f"{payload['inertial_number']:.2e}, max overlap "
-                  f"{100 * payload['max_overlap']:.2f} % of d, static balance "
-                  f"{payload['static_balance_error']:.1e}" + _resumed_note(payload))
-        if "force_half_speed" in payload:
-            con.print(f"  half speed: F_mob = {payload['force_half_speed']:.4g} N "
-                      f"({100 * payload['speed_effect']:+.1f} %), inertial number "
-                      f"{payload['inertial_number_half_speed']:.2e}")
-        print_written(outputs)
+    emit(payload, as_json, lambda: _render_mobilize(payload, run, c.name, reduction, outputs))
 
-    emit(payload, as_json, render)
+
+def _render_mobilize(payload: dict, run, case_name: str, reduction, outputs: Outputs) -> None:
+    con = console()
+    lo, hi = payload["stick_slip_band"]
+    far = (f"pushed up, top weight {payload['top_force']:.4g} N"
+           if payload["direction"] == "up" else
+           f"pushed down, bottom support {payload['support_force']:.4g} N"
+           if run.history.bottom == "support" else "pushed down, free bottom")
+    con.print(f"DEM mobilization of '{case_name}' ({far}): {payload['particles']} grains, "
+              f"L = {payload['height']:.1f} mm, weight {payload['weight']:.4g} N")
+    if reduction is not None:
+        con.print(f"  reduced: column.length {reduction['column.length'][0]:g} -> "
+                  f"{reduction['column.length'][1]:g} mm ({reduction['reason']})")
+    if not payload["held"]:
+        con.print("  the column is not held: it slid out when its bottom was taken "
+                  "away (F_mob = 0)")
+    state = "onset of continuous sliding" if payload["sliding"] else "NO continuous sliding"
+    con.print(f"  F_mob = {payload['force']:.4g} N ({state}), sigma_load = "
+              f"{payload['sigma_load']:.4g} MPa, stick-slip band [{lo:.4g}, {hi:.4g}] N, "
+              f"max {payload['force_max']:.4g} N")
+    con.print(f"  push {payload['speed']:.3g} mm/s, inertial number "
+              f"{payload['inertial_number']:.2e}, max overlap "
+              f"{100 * payload['max_overlap']:.2f} % of d, static balance "
+              f"{payload['static_balance_error']:.1e}" + _resumed_note(payload))
+    if "force_half_speed" in payload:
+        con.print(f"  half speed: F_mob = {payload['force_half_speed']:.4g} N "
+                  f"({100 * payload['speed_effect']:+.1f} %), inertial number "
+                  f"{payload['inertial_number_half_speed']:.2e}")
+    print_written(outputs)

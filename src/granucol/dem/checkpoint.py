@@ -81,19 +81,19 @@ class Stages:
 
         if resume:
             if self.folder is None:
-                raise InputError("needs --out (the stored stages live in OUT)", field="--resume")
+                raise InputError("needs --out (the stored stages live in OUT)", field="resume")
             info = self.folder / "checkpoint.json"
             if not info.exists():
-                raise InputError(f"no stored DEM stages in {self.folder}", field="--resume")
+                raise InputError(f"no stored DEM stages in {self.folder}", field="resume")
             try:
                 stored = json.loads(info.read_text(encoding="utf-8"))["inputs"]
             except (OSError, ValueError, KeyError, TypeError) as exc:
-                raise InputError(f"unreadable {info} ({exc})", field="--resume") from None
+                raise InputError(f"unreadable {info} ({exc})", field="resume") from None
             changed = changed_keys(stored, self.inputs)
             if changed:
                 shown = ", ".join(changed[:6]) + (", ..." if len(changed) > 6 else "")
                 raise InputError(f"the stages in {self.folder} belong to a different run: "
-                                 f"changed {shown}; run without --resume", field="--resume")
+                                 f"changed {shown}; run without --resume", field="resume")
             return
         self.clear()
         if self.folder is not None:
@@ -142,7 +142,7 @@ class Stages:
                                   json.loads(str(data["info"])))
         except (OSError, ValueError, KeyError) as exc:
             raise InputError(f"unreadable stored packing {path} ({exc})",
-                             field="--resume") from None
+                             field="resume") from None
         self.resumed.append("fill")
         return packing
 
@@ -182,7 +182,7 @@ class Stages:
                 steps=r["steps"], timestep=r["timestep"], history=r["history"],
                 direction=r["direction"], held=r["held"])
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise InputError(f"unreadable stored push {path} ({exc})", field="--resume") from None
+            raise InputError(f"unreadable stored push {path} ({exc})", field="resume") from None
         result.seconds = r.get("seconds")  # type: ignore[attr-defined]
         self.resumed.append(name)
         return result
