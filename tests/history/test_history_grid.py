@@ -74,7 +74,11 @@ def test_full_release_reaches_zero_stress_on_the_reference_mesh(model):
     assert release.held and release.end.t == 1.0
     assert abs(release.end.top_force) <= 1e-9 * 0.05 * AREA
     assert abs(release.end.wall_normal_force) <= 1e-9 * 0.05 * AREA
-    assert r.held and r.force_balance_error < 1e-8
+    assert r.held and r.push.force_balance_error < 1e-8
+    # every stage balances (top + weight = bottom + wall friction) to 1e-9 of the preload
+    # force: at zero stress its relative error is against a round-off floor instead
+    for stage in r.stages:
+        assert abs(stage.end.imbalance) <= 1e-9 * 0.05 * AREA, stage.name
     friction = sum(r.wall["friction_force"])
     assert r.force == pytest.approx(case.loading.support * AREA + friction, rel=1e-6)
 
