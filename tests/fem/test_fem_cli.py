@@ -44,6 +44,49 @@ def test_long_column_out_and_resume(cli, tmp_path):
     assert code == 2 and "--resume" in err
 
 
+def test_damaged_checkpoints_exit_2_naming_resume(cli, tmp_path):
+    """A checkpoint.json that is a folder, and a step file whose record lacks a field: one
+    line naming --resume, no traceback."""
+    code, _, err = cli("fem", "long-column", *SMALL_LC, "--out", str(tmp_path),
+                       "--keep-checkpoint", "--json")  # fmt: skip
+    assert code == 0, err
+    ckpt = tmp_path / "checkpoint-long-column"
+    steps = sorted(ckpt.glob("step_*.npz"))
+    with np.load(steps[-1], allow_pickle=False) as d:
+        arrays = {k: d[k] for k in d.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["t"]
+    arrays["meta"] = np.array(json.dumps(meta))
+    np.savez(steps[-1], **arrays)
+    code, out, err = cli("fem", "long-column", *SMALL_LC, "--out", str(tmp_path), "--resume")
+    assert code == 2 and "--resume" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    info = ckpt / "checkpoint.json"
+    info.unlink()
+    info.mkdir()
+    code, out, err = cli("fem", "long-column", *SMALL_LC, "--out", str(tmp_path), "--resume")
+    assert code == 2 and "--resume" in err and len(err.strip().splitlines()) == 1
+
+
+def test_uniaxial_resume_starts_the_comparison_model_fresh(cli, cli_json, tmp_path):
+    """Killed during the first model, the elastic comparison has stored nothing: --resume
+    continues the first and runs the second from its start, with the fresh run's result."""
+    args = ("fem", "uniaxial-strain", *SMALL_US, "--steps", "4", "--no-vtk")
+    fresh = cli_json(*args, "--out", str(tmp_path / "fresh"))
+    folder = tmp_path / "resumed"
+    cli_json(*args, "--out", str(folder), "--keep-checkpoint")
+    import shutil
+
+    shutil.rmtree(folder / "checkpoint-uniaxial-strain-elastic")  # as if killed before it
+    again = cli_json(*args, "--out", str(folder), "--resume")
+    for key in ("loading_end_sigma_z_mean", "force_balance_error"):
+        assert again[key] == pytest.approx(fresh[key], rel=1e-12, abs=1e-15)
+    assert again["elastic"]["loading_end_sigma_z_mean"] == pytest.approx(
+        fresh["elastic"]["loading_end_sigma_z_mean"], rel=1e-12)
+    # the elastic column carries more than the cap one (a physical check of both runs)
+    assert again["elastic"]["loading_end_sigma_z_mean"] > again["loading_end_sigma_z_mean"]
+
+
 def test_uniaxial_strain_elastic_json(cli_json):
     out = cli_json("fem", "uniaxial-strain", *SMALL_US, "--model", "elastic")
     assert out["model"] == "elastic"

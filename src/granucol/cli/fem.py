@@ -131,6 +131,10 @@ def _run(
     return result
 
 
+def _has_checkpoint(outputs: Outputs, label: str) -> bool:
+    return outputs.enabled and (outputs.path(f"checkpoint-{label}") / "checkpoint.json").exists()
+
+
 def _drop_checkpoints(checkpoints: list[Path], keep: bool) -> None:
     """A finished run's checkpoints are no longer needed (they can be large)."""
     from granucol.fem.output import clear_checkpoint
@@ -343,7 +347,11 @@ def uniaxial_strain_command(
                     top_rough=rough,
                 )  # fmt: skip
             label = f"uniaxial-strain-{name}"
-            runs[name] = (setup, _run(setup, outputs, resume, not as_json, label, tangent, ckpts))
+            # a run killed during the first model has stored nothing of the ones after it:
+            # those start fresh on --resume
+            started = resume and (name == main_model or _has_checkpoint(outputs, label))
+            runs[name] = (setup, _run(setup, outputs, started, not as_json, label, tangent,
+                                      ckpts))  # fmt: skip
         payload = _uniaxial_payload(runs, main_model)
         if outputs.enabled:
             _write_uniaxial(outputs, runs, payload, vtk, c.name)

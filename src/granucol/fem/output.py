@@ -255,7 +255,7 @@ def read_checkpoint(
     try:
         info = json.loads(info_path.read_text())
         last_step = int(info["last_step"])
-    except (ValueError, KeyError, TypeError) as exc:
+    except (OSError, ValueError, KeyError, TypeError) as exc:  # a folder, a damaged file
         raise InputError(f"unreadable checkpoint {info_path} ({exc})", field="folder") from None
     comps = dict(components) if components is not None else system.fingerprint_components()
     if info.get("fingerprint") != fingerprint_hash(comps):
@@ -277,21 +277,23 @@ def read_checkpoint(
             with np.load(p, allow_pickle=False) as d:
                 meta = json.loads(str(d["meta"]))
                 state = SolverState.from_arrays({k: d[k] for k in d.files if k != "meta"})
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-            raise InputError(f"unreadable checkpoint file {p} ({exc})", field="folder") from None
-        if state.step > last_step:
-            continue
-        steps.append(
-            StepResult(
-                step=meta["step"],
-                t=meta["t"],
-                dt=meta["dt"],
-                state=state,
-                iterations=meta["iterations"],
-                residuals=meta["residuals"],
-                reactions=meta["reactions"],
-                force_balance_error=meta["reactions"]["force_balance_error"],
-                cutbacks=meta["cutbacks"],
-            )
-        )
+            if state.step > last_step:
+                continue
+            steps.append(_step_result(meta, state))
+        except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+            raise InputError(f"unreadable checkpoint file {p} ({exc!r})", field="folder") from None
     return steps
+
+
+def _step_result(meta: dict, state: SolverState) -> StepResult:
+    return StepResult(
+        step=meta["step"],
+        t=meta["t"],
+        dt=meta["dt"],
+        state=state,
+        iterations=meta["iterations"],
+        residuals=meta["residuals"],
+        reactions=meta["reactions"],
+        force_balance_error=meta["reactions"]["force_balance_error"],
+        cutbacks=meta["cutbacks"],
+    )
