@@ -99,3 +99,18 @@ def test_same_shear_convergence_rates():
         rates = np.log2(e[:-1] / e[1:])
         print(key, e, "rates", rates)
         assert np.all(rates > 1.0)
+
+
+def test_frictionless_wall_against_fourier_bessel_is_finite():
+    """mu = 0: no wall shear on either side; the comparison's errors are finite (relative to
+    sigma_0 where the exact shear vanishes) and the column carries the surcharge unchanged."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        case, res = _run(4, 28, **{"wall.mu": 0.0})
+        e = compare_fourier_bessel(case, res)["errors"]
+    assert np.isfinite(e["wall_tau_max_rel"]) and np.isfinite(e["wall_tau_l2_rel"])
+    assert e["wall_tau_max_rel"] < 1e-9 and e["wall_sigma_r_max_rel"] < 1e-6
+    sec = section_mean(res.system, res.last.state.stress)
+    np.testing.assert_allclose(sec["sigma_z_mean"], case.loading.surcharge, rtol=1e-9)

@@ -132,18 +132,23 @@ def _profile_errors(
 ) -> dict[str, float]:
     """Section mean sigma_z (relative to sigma_0 and locally) and wall stresses.
 
-    The wall stresses away from the corner, relative to the largest exact value.
+    The wall stresses away from the corner, relative to the largest exact value (the wall
+    shear of a frictionless wall, which has none, relative to sigma_0).
     """
     away = wall["z"] >= CORNER_FRACTION * lcyl
     tau_fe, tau_fb = wall["tau_fe"][away], wall["tau_exact"][away]
     sr_fe, sr_fb = wall["sigma_r_fe"][away], wall["sigma_r_exact"][away]
+    # a frictionless wall has no shear: its errors are then relative to sigma_0
+    tau_scale = float(np.max(np.abs(wall["tau_exact"]))) or s0
     return {
         "section_sigma_z_mean_max_rel": _max_rel(section["fe"], section["exact"], s0),
         "section_sigma_z_mean_max_rel_local": float(
             np.max(np.abs(section["fe"] / section["exact"] - 1.0))
         ),
-        "wall_tau_max_rel": _max_rel(tau_fe, tau_fb, float(np.max(np.abs(wall["tau_exact"])))),
-        "wall_tau_l2_rel": float(np.linalg.norm(tau_fe - tau_fb) / np.linalg.norm(tau_fb)),
+        "wall_tau_max_rel": _max_rel(tau_fe, tau_fb, tau_scale),
+        "wall_tau_l2_rel": float(np.linalg.norm(tau_fe - tau_fb)
+                                 / max(float(np.linalg.norm(tau_fb)),
+                                       tau_scale * np.sqrt(max(tau_fb.size, 1)))),
         "wall_sigma_r_max_rel": _max_rel(
             sr_fe, sr_fb, float(np.max(np.abs(wall["sigma_r_exact"])))
         ),
