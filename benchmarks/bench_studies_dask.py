@@ -3,21 +3,18 @@
     python benchmarks/bench_studies_dask.py [--model elastic] [--nr 30 --nz 25] [--repeat 3]
                                             [--ceiling]
 
-Measures; asserts nothing. The parallel runs, each with ``--workers 2``: the default
-executor (``auto``; on Linux this process and one process forked from it, without Dask:
-``granucol.studies.processes``), and ``--scheduler distributed`` (this process and one
-forked Dask worker of a LocalCluster, the default until issue 16's fifth stop and still
-where fork is not available). Both run the first sample inline and time it, then, when
-the work left pays, take the remaining samples from one queue with this process (two
-computing processes in all); each run starts its own workers, so the start-up is in its
-time, as a command pays it. Runs alternate (inline, auto, distributed[, ceiling], inline,
-...) after one warm-up sample, and medians are compared: the machine may be shared and
-noisy. ``--ceiling`` also times the samples on as many warm processes as workers, forked
-from this one after the warm-up and taking the samples from one shared counter (no Dask,
-no import, no start-up): the speed-up this machine allows at the moment with this order of
-the samples (below 2 when other programs or a shared cache slow two processes). Until
-issue 16's fourth stop the ceiling split the samples alternately between two fresh
-processes, an uneven split that came out below the executor.
+Measures; asserts nothing. The parallel runs, each with ``--workers 2``: the default executor
+(``auto``; on Linux this process and one process forked from it, without Dask:
+``granucol.studies.processes``), and ``--scheduler distributed`` (this process and one forked Dask
+worker of a LocalCluster, the default where fork is not available). Both run the first sample inline
+and time it, then, when the work left pays, take the remaining samples from one queue with this
+process (two computing processes in all); each run starts its own workers, so the start-up is in its
+time, as a command pays it. Runs alternate (inline, auto, distributed[, ceiling], inline, ...) after
+one warm-up sample, and medians are compared: the machine may be shared and noisy. ``--ceiling``
+also times the samples on as many warm processes as workers, forked from this one after the warm-up
+and taking the samples from one shared counter (no Dask, no import, no start-up): the speed-up this
+machine allows at the moment with this order of the samples (below 2 when other programs or a shared
+cache slow two processes).
 ``--timeline`` prints when each sample finished.
 """
 

@@ -53,9 +53,9 @@ def test_secant_prediction_finds_the_bisection_onset_with_fewer_increments(model
 
 @pytest.mark.parametrize("model", ["elastic", "cap"])
 def test_bracket_takes_one_increment_per_step_growing_geometrically(model):
-    """Each bracket step is one increment of ``growth`` times the last (until issue 16's
-    fourth stop the solver resumed with the previous step's next increment, which split
-    every step in two), and the platen is where each record says it is."""
+    """Each bracket step is one increment of ``growth`` times the last (none is split by
+    the step size the solver would take next), and the platen is where each record says
+    it is."""
     case = _case(**{"material.model": model})
     run = MobilizationRun(case, "displacement", "exact", rough_platen=False)
     first = run.step_at(run.supported_start())

@@ -23,16 +23,16 @@ measured value in the reason (the doc or the code must be fixed, then the xfail 
 Table lines covered per section (56 lines, 197 printed numbers): Janssen 5, Fourier-Bessel 10,
 constitutive 9, identification 14, FEM 8, FEM mobilization 6 (with the Fourier-Bessel K(z)
 mobilization line and the force-controlled row, cap and elastic), studies 4. Measured on the
-2-core development machine, serial: the default part 8 s, the slow part 51 s (issue 16's
-fourth stop, with both halves of the force-controlled row; 115 s in the third stop, before
-the bracket fix).
+2-core development machine, serial: the default part 8 s, the slow part 51 s (both halves of
+the force-controlled row included): ``pytest -q -n 0 tests/test_reproduction.py``, and the
+same with ``-m slow``.
 
 Excluded rows, and why:
 
 - figures and timings: Fig 2.9 curves (its printed numbers are covered), Figs 6.4-6.9 surfaces
   and the FE side-by-side plots, Figs 6.11-6.14 plots, the Fourier-Bessel vectorization
-  benchmark, the FEM mobilization benchmark (its time; its 23 increments and 155 Newton
-  iterations were measured equal), the Dask speed-up benchmark, the full report (time,
+  benchmark, the FEM mobilization benchmark (its time, and its counts, which `python
+  benchmarks/bench_mobilization.py` prints), the Dask speed-up benchmark, the full report (time,
   figure count, size);
 - rows whose command is a dedicated test that already asserts the claim (tolerances, not
   printed values): eq 2.16 gamma R / 2 (tests/test_janssen.py), u_r(R, z) round-off
@@ -41,10 +41,8 @@ Excluded rows, and why:
   (tests/fem/test_fem_newton.py; the iteration counts of the same row are covered), the sliding
   block (tests/fem/test_fem_friction.py), Fig 6.21 exponential in L
   (tests/test_mobilization_fem.py);
-- (none too expensive any more: the force-controlled mobilization row, 6.3.1, became a slow
-  row in the third stop of issue 16 with its cap half, after a change had moved it to
-  0.010969 unseen, and its elastic half joined it in the fourth, when the bracket fix brought
-  that run from minutes to 13 s, 1,259 Newton iterations);
+- none for its cost: the force-controlled mobilization row, 6.3.1, is a slow row with both
+  halves (its elastic run takes 13 s, 1,259 Newton iterations);
 - thesis values the doc marks as not reproduced (errata: FEM cap 0.0380 / 0.0234 / 0.0087,
   "40 times", p_axial ~ 0.07, void ratio 1.56 ...) are not ours to recompute.
 """

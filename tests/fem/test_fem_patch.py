@@ -1,4 +1,4 @@
-"""Patch test and confined compression: exact to round-off (issue 5, "must show")."""
+"""Patch test and confined compression: exact to round-off."""
 
 import dataclasses
 
