@@ -97,7 +97,13 @@ class HistoryRun:
         """
         before = self.stages[-1].end if self.stages else None
         state = self.stages[-1].state if self.stages else system.initial_state()
-        result = run_stage(name, system, state, on_step=self.on_step)
+        if fail_is_answer:  # the second try only where the first is not the limit state
+            result = run_stage(name, system, state, on_step=self.on_step, tries=("solver",))
+            if not result.held and limit_state(self, before, result) is None:
+                result = run_stage(name, system, state, on_step=self.on_step,
+                                   tries=("retry",))
+        else:
+            result = run_stage(name, system, state, on_step=self.on_step)
         self.stages.append(result)
         if not result.held:
             reason = limit_state(self, before, result) if fail_is_answer else None

@@ -212,7 +212,8 @@ RETRY_TANGENT_FLOOR = 1e-2
 
 def run_stage(name: str, system: System, state: SolverState, increments: int = 4,
               min_fraction: float = 1e-3,
-              on_step: Callable[[Increment], None] | None = None) -> StageResult:
+              on_step: Callable[[Increment], None] | None = None,
+              tries: tuple[str, ...] = ("solver", "retry")) -> StageResult:
     """Solve one stage from ``state`` (t = 0 to 1); a failure is recorded, not raised.
 
     The result has ``held = False`` and the solver's message when an increment does not
@@ -224,6 +225,7 @@ def run_stage(name: str, system: System, state: SolverState, increments: int = 4
     only, not the residual: a converged state is an equilibrium to the same tolerance
     either way. The second try's absolute tolerance is 1e-10 of the history's largest load
     (``1e-4 * force_scale`` of a :class:`StageSystem`), against the solver's 1e-12 N.
+    ``tries``: which of the two (``"solver"``, ``"retry"``) to run, in order.
     """
     from granucol.fem import SolverOptions
 
@@ -239,7 +241,7 @@ def run_stage(name: str, system: System, state: SolverState, increments: int = 4
     retry = SolverOptions(tangent_floor=RETRY_TANGENT_FLOOR,
                           atol=max(SolverOptions.atol,
                                    1e-4 * getattr(system, "force_scale", 0.0)))
-    for options in (None, retry):
+    for options in [{"solver": None, "retry": retry}[kind] for kind in tries]:
         result.increments, result.state, result.last_step = [], state, None
         path = LoadPath(t_end=1.0, dt=1.0 / increments, dt_max=1.0 / increments,
                         dt_min=min_fraction, easy_iterations=25, growth=2.0)
