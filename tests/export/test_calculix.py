@@ -37,7 +37,8 @@ def test_mobilization_force_agrees(case):
 
 @needs_ccx
 def test_ccx_force_balance_and_wedge_artefact(case, tmp_path):
-    """ccx's own numbers balance (top = bottom + wall friction), and the wedge acts on mu."""
+    """ccx's own numbers balance (top = bottom + wall friction), and the wedge acts as a
+    narrower column (its wall on the chord at R cos 1 deg)."""
     c = vc._elastic_case(case, "long-column", None)
     from granucol.export import export_problem
 
@@ -46,16 +47,17 @@ def test_ccx_force_balance_and_wedge_artefact(case, tmp_path):
         deck = export_problem(c, "long-column", "calculix", length=350.0,
                               contact=ContactSettings(wedge_correction=corrected))
         blocks = vc.parse_dat(vc.run_ccx(deck.text).dat)
-        top = -vc._total_y(blocks, "TOP")
-        bottom = vc._total_y(blocks, "BOTTOM")
+        scale = deck.info["radial_scale"]
+        top = -vc._total_y(blocks, "TOP", scale)
+        bottom = vc._total_y(blocks, "BOTTOM", scale)
         tube = vc.last_block(blocks, "total force", "TUBE_INNER").rows[0]
-        friction = tube[1] * vc.WEDGE_FORCE_FACTOR
+        friction = tube[1] * vc.wedge_force_factor(scale)
         assert top == pytest.approx(np.pi * 37.5**2 * 0.1, rel=1e-6)  # the surcharge (7 digits)
         assert top - bottom == pytest.approx(friction, rel=1e-5)
         out[corrected] = bottom
     r = vc.compare_static(case, "long-column", ContactSettings())
     g = next(x.granucol for x in r.comparisons if "bottom" in x.quantity) * np.pi * 37.5**2
-    # uncorrected ccx has more friction (mu / cos 1 deg), so less reaches the bottom
+    # uncorrected ccx is a narrower column, with more friction per area: less reaches the bottom
     assert out[False] < out[True]
     assert abs(out[True] - g) < abs(out[False] - g)
 

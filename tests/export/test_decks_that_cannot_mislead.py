@@ -249,12 +249,14 @@ def test_gravity_cases_agree_and_balance(problem):
     if problem == "long-column":  # a surcharge: the applied force
         top = c.loading.surcharge * area
     else:  # a platen: its reaction
-        top = -vc.face_reaction_y(blocks, "TOP", mesh, gamma)
-    friction = vc.last_block(blocks, "total force", "TUBE_INNER").rows[0, 1] * vc.WEDGE_FORCE_FACTOR
-    bottom = vc.face_reaction_y(blocks, "BOTTOM", mesh, gamma)
+        top = -vc.face_reaction_y(blocks, "TOP", mesh, gamma, deck.info["radial_scale"])
+    scale = deck.info["radial_scale"]
+    friction = (vc.last_block(blocks, "total force", "TUBE_INNER").rows[0, 1]
+                * vc.wedge_force_factor(scale))
+    bottom = vc.face_reaction_y(blocks, "BOTTOM", mesh, gamma, scale)
     imbalance = abs(top + weight - bottom - friction)
     assert imbalance < 2e-5 * (abs(top) + weight)
-    raw = vc._total_y(blocks, "BOTTOM")  # ccx's RF as printed
+    raw = vc._total_y(blocks, "BOTTOM", scale)  # ccx's RF as printed
     assert abs(top + weight - raw - friction) > 100 * imbalance
 
 
@@ -296,26 +298,19 @@ def test_relative_difference_floor():
 # ------------------------------------------------------------------ the wedge correction
 
 COS1 = math.cos(math.radians(1.0))
-STIFF = 1.0e5  # normal penalty (E / h_wall) stiff enough that the wall's give is below 1e-5
-
-
-def _sensitivity(mu):
-    """d ln sigma_load / d ln mu of granucol's elastic FE mobilization (central difference)."""
-    from granucol.mobilization import fem_mobilization
-
-    out = []
-    for f in (1 - 1e-3, 1 + 1e-3):
-        c = vc._elastic_case(load_case("alumina-pmma", {"wall.mu": mu * f}), "mobilization", None)
-        out.append(math.log(fem_mobilization(c).sigma_load))
-    return (out[1] - out[0]) / (math.log1p(1e-3) - math.log1p(-1e-3))
+STIFF = 1.0e6  # normal penalty (E / h_wall) stiff enough that the wall's give is below 1e-5
 
 
 @needs_ccx
 @pytest.mark.parametrize("mu", [0.3, 0.9])
-def test_wedge_correction_is_one_minus_cos_one_degree(mu):
-    """The wedge's flat wall facets act on friction like mu / cos(1 deg); writing mu cos(1 deg)
-    moves ccx's force by S (1 - cos 1 deg), S = d ln sigma / d ln mu of granucol's solution,
-    and the uncorrected and corrected decks bracket granucol's force."""
+def test_the_wedge_is_a_column_of_radius_r_cos_one_degree(mu):
+    """CalculiX's 2-degree wedge puts its wall on the chord, at R cos(1 deg): an uncorrected
+    deck solves the column of that radius. Its difference from granucol's force is granucol's
+    own change of force from R to R cos(1 deg) (within 5 % of it, at low and high friction,
+    where the exponent's sensitivity to mu differs eightfold), and the corrected deck (radii
+    r / cos 1 deg) agrees with granucol within 2e-5."""
+    from granucol.mobilization import fem_mobilization
+
     case = load_case("alumina-pmma", {"wall.mu": mu})
     res = {}
     for corrected in (True, False):
@@ -323,12 +318,35 @@ def test_wedge_correction_is_one_minus_cos_one_degree(mu):
                                                           wedge_correction=corrected))
         res[corrected] = r.comparisons[0]
     g = res[True].granucol
-    S = _sensitivity(mu)
-    shift = math.log(res[False].calculix / res[True].calculix)
-    assert shift == pytest.approx(S * (1 / COS1 - 1), rel=0.05)
-    assert res[True].calculix < g < res[False].calculix  # the truth lies within the correction
-    if mu == 0.3:  # low mu: the correction is the whole wedge effect
-        assert res[True].relative_difference < 2e-5 < 5 * 2e-5 < res[False].relative_difference
+    assert res[False].granucol == g
+    narrow = vc._elastic_case(load_case("alumina-pmma", {
+        "wall.mu": mu, "column.radius": 37.5 * COS1}), "mobilization", None)
+    expected = fem_mobilization(narrow).sigma_load / g - 1
+    assert res[False].calculix / g - 1 == pytest.approx(expected, rel=0.05)
+    assert abs(res[True].calculix / g - 1) < 2e-5
+
+
+def test_the_corrected_deck_writes_radii_over_cos_one_degree():
+    from granucol.export import export_problem
+
+    c = vc._elastic_case(load_case("alumina-pmma"), "mobilization", None)
+    decks = {k: export_problem(c, "mobilization", "calculix", contact=ContactSettings(
+        wedge_correction=k)) for k in (True, False)}  # fmt: skip
+    assert decks[True].info["radial_scale"] == pytest.approx(1 / COS1, rel=1e-15)
+    assert decks[False].info["radial_scale"] == 1.0
+    assert decks[True].info["mu_written"] == decks[False].info["mu_written"] == c.wall.mu
+
+    def wall_x(text):
+        lines = text.split("*NODE, NSET=ALLNODES")[1].split("*")[0].strip().splitlines()
+        return max(float(line.split(",")[1]) for line in lines)
+
+    assert wall_x(decks[True].text) == pytest.approx(37.5 / COS1, rel=1e-10)  # 12 digits
+    assert wall_x(decks[False].text) == pytest.approx(37.5, rel=1e-12)
+    # an ABAQUS deck is axisymmetric as it is: never scaled
+    abaqus = export_problem(c, "mobilization", "abaqus")
+    assert abaqus.info["radial_scale"] == 1.0
+    assert vc.wedge_force_factor(1 / COS1) == pytest.approx(
+        2 * math.pi * COS1**2 / math.sin(math.radians(2.0)), rel=1e-14)
 
 
 # ------------------------------------------------------------------ contact types
@@ -376,3 +394,18 @@ def test_missing_ccx_skips_elsewhere(request, monkeypatch):
     monkeypatch.delenv("CI", raising=False)
     with pytest.raises(pytest.skip.Exception):
         request.getfixturevalue("ccx")
+
+
+@needs_ccx
+def test_high_friction_verifies_with_a_stiffer_penalty(cli):
+    """mu = 0.9: with the wedge correction and a wall ten times stiffer than the default, every
+    quantity of the three problems agrees within the tolerance (exit 0); what the default
+    penalty leaves at the uniaxial-strain corner is the wall's give, not the wedge."""
+    code, out, err = cli("verify", "calculix", "--problem", "long-column", "--problem",
+                         "uniaxial-strain", "--problem", "mobilization", "--set", "wall.mu=0.9",
+                         "--penalty", "1e5", "--json")  # fmt: skip
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["passed"] and data["max_relative_difference"] < vc.TOLERANCE
+    mob = next(x for x in data["comparisons"] if x["quantity"].startswith("mobilization"))
+    assert mob["relative_difference"] < 1e-4

@@ -25,7 +25,8 @@ from granucol.errors import InputError
 #: the CalculiX deck's settings, shared with ``granucol verify calculix``
 WedgeCorrectionOption = Annotated[
     bool, typer.Option("--wedge-correction/--no-wedge-correction",
-                       help="CalculiX: write mu cos(1 deg), as its 2-degree wedge widens the wall.")
+                       help="CalculiX: write the radii as r / cos(1 deg), so that its "
+                       "2-degree wedge, whose faces are chords, solves the column of radius R.")
 ]
 PenaltyOption = Annotated[
     float, typer.Option("--penalty", help="CalculiX normal penalty, in units of E / h_wall.")

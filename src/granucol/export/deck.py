@@ -32,12 +32,9 @@ the whole travel still slides on it.
 Elements: CAX4 (``mesh.integration=full``, 2 x 2 Gauss points as granucol) or
 CAX4R (``reduced``: one point; the solvers add hourglass control).
 
-The wedge correction (CalculiX). CalculiX expands each axisymmetric element
-into a 2-degree wedge of 3D elements whose flat wall facets are 1/cos(1 deg)
-wider than the arc they replace; friction on the wall then acts like a
-coefficient mu / cos(1 deg). ``wedge_correction=True`` writes mu cos(1 deg)
-into the CalculiX deck so that it solves granucol's problem (stated in the
-deck's comments).
+The wedge correction (CalculiX): radial coordinates written as r / cos(1 deg), so that the
+chords of CalculiX's 2-degree wedge lie on granucol's radii (:mod:`granucol.export.tube`;
+stated in the deck's comments).
 
 Faces as granucol has them (:class:`granucol.fem.Face`): a traction is a
 ``*DLOAD`` pressure on the face elements, a platen or support a ``*BOUNDARY``
@@ -64,6 +61,7 @@ from granucol.export.materials import STANDARD_GRAVITY, write_material
 from granucol.export.tube import (
     ContactSettings,
     calculix_contact_note,
+    radial_scale,
     write_abaqus_tube,
     write_calculix_tube,
 )
@@ -126,7 +124,14 @@ def write_problem(
         notes.append("mesh.integration=reduced: CAX4R (one point; ABAQUS and CalculiX add "
                      "hourglass control, granucol's one-point Q4 has none)")
         d.comment(notes[-1])
-    _write_mesh(d, problem.mesh, element)
+    scale = radial_scale(dialect, contact)
+    info["radial_scale"] = scale
+    if scale != 1.0:
+        d.comment(f"wedge correction: every radial coordinate is r / cos(1 deg) = {scale:.10g} r "
+                  "(CalculiX's 2-degree wedge puts its faces on chords, at r cos(1 deg) of its "
+                  "nodes): the wedge then solves the axisymmetric problem of radius r; its "
+                  "forces x 2 pi cos^2(1 deg) / sin(2 deg) are those of the full ring")
+    _write_mesh(d, problem.mesh, element, scale)
     d.keyword("SOLID SECTION", elset="COLUMN", material="GRANULAR")
     d.data(1.0)
     note = write_material(d, "GRANULAR", material, model, dialect, problem.body_force)
@@ -140,7 +145,7 @@ def write_problem(
             info.update(write_abaqus_tube(d, problem, overhang))
         else:
             tube = write_calculix_tube(d, problem, material, contact or ContactSettings(),
-                                        overhang)
+                                       overhang, scale)
             info.update(tube)
             notes.append(calculix_contact_note(float(problem.wall.mu), tube))
     _write_model_boundaries(d, held, rough)
@@ -195,10 +200,11 @@ def _write_heading(d: Deck, title: str, dialect: str, comments: list[str]) -> No
         d.comment(text)
 
 
-def _write_mesh(d: Deck, mesh: Any, element: str = "CAX4") -> None:
-    """Nodes (x = r, y = L - z), CAX4 (or CAX4R) elements and the node, element and surface sets."""
+def _write_mesh(d: Deck, mesh: Any, element: str = "CAX4", scale: float = 1.0) -> None:
+    """Nodes (x = scale r, y = L - z), CAX4 (or CAX4R) elements and the node, element and
+    surface sets."""
     nn, ne = mesh.n_nodes, mesh.n_elements
-    x = mesh.nodes[:, 0]
+    x = mesh.nodes[:, 0] * scale
     y = mesh.length - mesh.nodes[:, 1]
     d.keyword("NODE", nset="ALLNODES")
     d.rows((i + 1, x[i], y[i]) for i in range(nn))

@@ -1,8 +1,22 @@
-"""The rigid tube wall of an exported deck (see :mod:`granucol.export.deck`).
+"""The rigid tube wall of an exported deck (see :mod:`granucol.export.deck`), and the wedge.
 
 ABAQUS: an analytical rigid surface at r = R on a held rigid body, hard contact. CalculiX: a
-fixed layer of CAX4 elements outside r = R and penalty contact, with the wedge correction of
-the friction coefficient. Both reach ``overhang`` beyond the column's ends.
+fixed layer of CAX4 elements outside r = R and penalty contact. Both reach ``overhang``
+beyond the column's ends.
+
+The wedge correction (CalculiX). CalculiX solves an axisymmetric model as a 2-degree wedge of
+3D elements, each node at (r cos 1 deg, +-r sin 1 deg). The wedge's faces in the r-theta plane
+are chords: its wall facet lies at R cos(1 deg) from the axis, not at R, and so do all its
+radial faces relative to its volume. Equilibrium, friction and stiffness together then act as
+those of an axisymmetric column of radius R cos(1 deg): granucol's own mobilization force for
+R cos(1 deg) differs from the one for R by +1.76e-4 at mu = 0.3 and +7.76e-4 at mu = 0.9, what
+an uncorrected ccx deck gives (+1.76e-4, +7.7e-4; docs/verification.md). The correction
+writes every radial coordinate of the CalculiX deck as r / cos(1 deg) (``radial_scale``), so
+the chords lie where granucol's column has its radii; ccx's forces on the wedge are then scaled
+to the full ring by 2 pi cos^2(1 deg) / sin(2 deg) (:func:`wedge_force_factor`). Writing mu
+cos(1 deg) instead corrects the friction term alone, which is the whole effect only in
+Janssen's one-dimensional limit (the force a function of mu L / R): it held at mu = 0.3 and
+left half of the effect at mu = 0.9.
 """
 
 from __future__ import annotations
@@ -19,6 +33,23 @@ from granucol.export.inp import Deck
 #: CalculiX contact pair types (``*CONTACT PAIR, TYPE=...``)
 CONTACT_KINDS = ("node-to-surface", "surface-to-surface")
 WEDGE_HALF_ANGLE = 1.0  # deg: CalculiX expands axisymmetric elements into a 2-degree wedge
+
+
+def radial_scale(dialect: str, contact: ContactSettings | None) -> float:
+    """The factor on every radial coordinate of a deck: 1 / cos(1 deg) for CalculiX with the
+    wedge correction (the module docstring), else 1."""
+    if dialect != "calculix" or not (contact or ContactSettings()).wedge_correction:
+        return 1.0
+    return 1.0 / math.cos(math.radians(WEDGE_HALF_ANGLE))
+
+
+def wedge_force_factor(scale: float = 1.0) -> float:
+    """ccx's force on its 2-degree wedge -> the force on granucol's full ring.
+
+    The wedge's end faces are triangles of area r'^2 sin(2 deg) / 2 on the deck's radii
+    r' = scale r, so a force per area of the ring needs 2 pi / (sin(2 deg) scale^2).
+    """
+    return 2.0 * math.pi / (math.sin(math.radians(2.0 * WEDGE_HALF_ANGLE)) * scale**2)
 
 
 @dataclass(frozen=True)
@@ -80,22 +111,20 @@ def write_abaqus_tube(d: Deck, problem: Any, overhang: float) -> dict[str, Any]:
 
 
 def write_calculix_tube(
-    d: Deck, problem: Any, material: Any, contact: ContactSettings, overhang: float
+    d: Deck, problem: Any, material: Any, contact: ContactSettings, overhang: float,
+    scale: float = 1.0,
 ) -> dict[str, Any]:
-    """A fixed CAX4 layer outside r = R and penalty contact with (wedge-corrected) friction."""
+    """A fixed CAX4 layer outside r = R and penalty contact with friction; radial coordinates
+    times ``scale`` (:func:`radial_scale`)."""
     mesh = problem.mesh
     mu = float(problem.wall.mu)
     kn, kt = contact.resolve(material.E, float(np.min(np.diff(mesh.z_lines))))
-    wedge = math.cos(math.radians(WEDGE_HALF_ANGLE)) if contact.wedge_correction else 1.0
-    mu_written = mu * wedge
+    mu_written = mu
     width = 0.1 * mesh.radius
-    write_tube_layer(d, mesh, width, material.E, bool(problem.body_force), overhang)
+    write_tube_layer(d, mesh, width, material.E, bool(problem.body_force), overhang, scale)
     d.keyword("SURFACE INTERACTION", name="WALL_FRICTION")
     d.keyword("SURFACE BEHAVIOR", pressure__overclosure="LINEAR")
     d.data(kn)
-    if contact.wedge_correction and mu:
-        d.comment(f"wedge correction: mu = {mu:g} x cos(1 deg) = {mu_written:.8g} "
-                  "(the 2-degree wedge widens the wall facets by 1/cos(1 deg))")
     if mu > 0:  # CalculiX rejects a zero friction coefficient: frictionless then
         d.keyword("FRICTION")
         d.data(mu_written, kt)
@@ -105,17 +134,19 @@ def write_calculix_tube(
     d.keyword("BOUNDARY")
     d.data("TUBE_NODES", 1, 2)
     return {"mu_written": mu_written, "normal_stiffness": kn, "stick_slope": kt,
-            "wedge_correction": contact.wedge_correction, "tube_width": width,
-            "contact": contact.kind}
+            "wedge_correction": contact.wedge_correction, "radial_scale": scale,
+            "tube_width": width, "contact": contact.kind}
 
 
 def write_tube_layer(d: Deck, mesh: Any, width: float, E: float, weighted: bool,
-                      overhang: float) -> None:
+                     overhang: float, scale: float = 1.0) -> None:
     """The CalculiX tube: CAX4 elements R <= r <= R + width on nodes of their own, surface S4.
 
-    The layer reaches ``overhang`` beyond both ends (:func:`tube_overhang`).
+    The layer reaches ``overhang`` beyond both ends (:func:`tube_overhang`); its radial
+    coordinates are written times ``scale``.
     """
-    L, R = mesh.length, mesh.radius
+    L, R = mesh.length, mesh.radius * scale
+    width = width * scale
     yl = np.concatenate([[L + overhang], L - mesh.z_lines, [-overhang]])
     nz = yl.size
     inner = mesh.n_nodes + 1 + np.arange(nz)
@@ -145,9 +176,8 @@ def write_tube_layer(d: Deck, mesh: Any, width: float, E: float, weighted: bool,
 
 
 def calculix_contact_note(mu: float, tube: dict[str, Any]) -> str:
-    mu_written = tube["mu_written"]
-    wedge = (f"; wedge correction mu = {mu:g} cos(1 deg) = {mu_written:.6g}"
-             if tube["wedge_correction"] and mu else "")
+    wedge = (f"; wedge correction: radial coordinates r / cos(1 deg) (x {tube['radial_scale']:.8g})"
+             if tube["wedge_correction"] else "")
     return (f"CalculiX {tube['contact']} penalty contact: normal "
             f"{tube['normal_stiffness']:.4g} N/mm^3, stick slope "
             f"{tube['stick_slope']:.4g} N/mm^3" + wedge)

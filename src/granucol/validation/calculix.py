@@ -9,7 +9,8 @@ granucol's own post-processing (:func:`granucol.fem.results.section_mean`),
 so both sides are measured identically:
 
 - CalculiX solves an axisymmetric model as a 2-degree wedge of 3D elements;
-  its forces are those of the wedge (x 2 pi / sin(2 deg) for the full ring:
+  its forces are those of the wedge (x 2 pi / sin(2 deg) for the full ring, x cos^2(1 deg)
+  more where the deck's radii are r / cos(1 deg), the wedge correction:
   the wedge's end faces are triangles, 2e-4 smaller than sectors), its stresses
   Cartesian at points 1/sqrt(3) of the wedge angle off the mid-plane. The
   rotation-invariant parts are used: sigma_z = S_yy, the (r, theta) pair from
@@ -42,7 +43,6 @@ minus the load, so the comparison subtracts it.
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import shutil
@@ -57,10 +57,13 @@ import numpy as np
 
 from granucol.errors import InputError
 from granucol.export import ContactSettings, export_problem
+from granucol.export.tube import wedge_force_factor
 
-#: ccx force on its 2-degree wedge -> force on the full ring: the wedge's nodes lie at
-#: (r cos 1 deg, +-r sin 1 deg), so its faces are triangles of area r^2 sin(2 deg) / 2
-WEDGE_FORCE_FACTOR = 2.0 * math.pi / math.sin(math.radians(2.0))
+#: ccx force on its 2-degree wedge -> force on the full ring of an uncorrected deck: the wedge's
+#: nodes lie at (r cos 1 deg, +-r sin 1 deg), so its faces are triangles of area
+#: r^2 sin(2 deg) / 2; a wedge-corrected deck's radii are r / cos(1 deg)
+#: (:func:`granucol.export.tube.wedge_force_factor`)
+WEDGE_FORCE_FACTOR = wedge_force_factor(1.0)
 #: granucol Gauss point q (xi fastest, eta = z down) -> CalculiX integration point - 1
 CCX_POINT_OF_GAUSS = np.array([2, 3, 0, 1])
 #: small default meshes of the verification (ccx is slower and needs far more memory)
@@ -305,18 +308,21 @@ def wall_total(system: Any, step: Any, which: str) -> float:
     return float(np.sum(np.asarray(values)[keep]))
 
 
-def _total_y(blocks: list[DatBlock], set_: str) -> float:
-    return float(last_block(blocks, "total force", set_).rows[0, 1]) * WEDGE_FORCE_FACTOR
+def _total_y(blocks: list[DatBlock], set_: str, scale: float = 1.0) -> float:
+    """ccx's total y force on a node set, for the full ring (deck radii ``scale`` r)."""
+    return float(last_block(blocks, "total force", set_).rows[0, 1]) * wedge_force_factor(scale)
 
 
-def face_reaction_y(blocks: list[DatBlock], set_: str, mesh: Any, unit_weight: float) -> float:
+def face_reaction_y(blocks: list[DatBlock], set_: str, mesh: Any, unit_weight: float,
+                    scale: float = 1.0) -> float:  # fmt: skip
     """ccx's reaction (N, full ring, +y) on a held face less the nodal gravity load there.
 
     ccx prints the internal force, R + f_gravity with f_gravity = -G in y
-    (:func:`gravity_at_face`), so R = RF + G.
+    (:func:`gravity_at_face`), so R = RF + G. ``scale``: the deck's radial scale
+    (``deck.info["radial_scale"]``).
     """
     face = "top" if set_.upper() == "TOP" else "bottom"
-    return _total_y(blocks, set_) + gravity_at_face(mesh, unit_weight, face)
+    return _total_y(blocks, set_, scale) + gravity_at_face(mesh, unit_weight, face)
 
 
 def compare_static(case: Any, problem: str, contact: ContactSettings,
@@ -349,7 +355,8 @@ def compare_static(case: Any, problem: str, contact: ContactSettings,
     sec_c = section_mean(system, stress_c)
     wall_g = _wall_stresses(system, step.state.stress)
     wall_c = _wall_stresses(system, stress_c)
-    tube = last_block(blocks, "total force", "TUBE_INNER").rows[0] * WEDGE_FORCE_FACTOR
+    scale = float(deck.info.get("radial_scale", 1.0))
+    tube = last_block(blocks, "total force", "TUBE_INNER").rows[0] * wedge_force_factor(scale)
     mesh_ = system.mesh
     area = np.pi * mesh_.radius**2
     gamma = float(c.material.unit_weight)
@@ -369,12 +376,12 @@ def compare_static(case: Any, problem: str, contact: ContactSettings,
         _scalar(f"{p}: wall friction force", wall_total(system, step, "friction"), tube[1], "N",
                 "upward on the column", FRICTION_FLOOR * abs(normal)),
         _scalar(f"{p}: bottom reaction / area", step.reactions["bottom"] / area,
-                face_reaction_y(blocks, "BOTTOM", mesh_, gamma) / area, "MPa",
+                face_reaction_y(blocks, "BOTTOM", mesh_, gamma, scale) / area, "MPa",
                 "ccx: RF less the nodal gravity load of the face" if gamma else "", load),
     ]
     if problem == "uniaxial-strain":
         out.append(_scalar(f"{p}: loading-end sigma_z mean", step.reactions["top"] / area,
-                           -face_reaction_y(blocks, "TOP", mesh_, gamma) / area, "MPa",
+                           -face_reaction_y(blocks, "TOP", mesh_, gamma, scale) / area, "MPa",
                            floor=load))
     mesh_used = (system.mesh.nr, system.mesh.nz)
     return ProblemComparison(problem, out, seconds_g, run.seconds, mesh_used, deck.info)
@@ -406,7 +413,8 @@ def compare_mobilization(case: Any, contact: ContactSettings, mesh: tuple[int, i
     loaded = "TOP" if c.loading.direction == "down" else "BOTTOM"
     sign = -1.0 if loaded == "TOP" else 1.0
     mesh_ = mesh_from_case(c, c.column.length, MOBILIZATION_MESH)
-    sigma_c = sign * face_reaction_y(blocks, loaded, mesh_, float(c.material.unit_weight)) / area
+    sigma_c = sign * face_reaction_y(blocks, loaded, mesh_, float(c.material.unit_weight),
+                                     float(deck.info.get("radial_scale", 1.0))) / area
     end = ("the proportional ramp" if path == "proportional"
            else "the platen's travel, support held")
     out = [_scalar("mobilization: sigma_load (F_mob / area)", g.sigma_load, sigma_c, "MPa",
