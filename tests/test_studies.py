@@ -558,8 +558,9 @@ def test_fem_sweep_over_a_load_history_records_held_and_the_locked_in_force(cli,
     unloaded, fallen = rows[("free", 0.0)], rows[("free", 0.05)]
     assert no_history["held"] == 1 and no_history["locked_in_wall_normal_force"] is None  # NaN
     assert support["held"] == 1 and support["sigma_load"] > 0
-    # nothing preloaded, weightless, free bottom: held by nothing, it slides at zero force
-    assert unloaded["held"] == 1 and unloaded["sigma_load"] == 0
+    # nothing preloaded, weightless, free bottom: held by nothing, it slides at zero force,
+    # which is not "held"
+    assert unloaded["held"] == 0 and unloaded["sigma_load"] == 0
     assert unloaded["locked_in_wall_normal_force"] == pytest.approx(0.0, abs=1e-9)
     # half the preload left on top and no bottom: the column lets go (sigma_load = 0)
     assert fallen["held"] == 0 and fallen["sigma_load"] == 0 and fallen["force"] == 0
