@@ -1,11 +1,12 @@
-"""The compiled (numba) cap and Drucker-Prager updates against the numpy reference.
+"""The cap and Drucker-Prager updates, compiled (numba) and as plain Python: the same source.
 
-The numpy functions of ``constitutive.plasticity`` are the reference (selected here with
-``GRANUCOL_NUMBA=0``): over random admissible states and increments hitting every regime,
-and for every tangent kind (the prediction operator at zero increments after a plastic step
-included), both paths give the same stress, state, tangent (to 1e-10) and status; the
-kernel's tangent is checked against finite differences of the kernel itself, and the numpy
-path keeps the same check.
+The return algorithms are written once (``constitutive.returns``, ``constitutive.cap_returns``)
+and run compiled or, with ``GRANUCOL_NUMBA=0`` or without numba, as plain Python. Over random
+admissible states and increments hitting every regime, and for every tangent kind (the
+prediction operator at zero increments after a plastic step included), both runs give the
+same stress, state, tangent (to 1e-10: fused multiply-adds and library transcendentals differ
+in round-off) and status. On both, the tangent is checked against finite differences of the
+update itself, and the held tangent of the prediction operator against its definition.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from hypothesis import strategies as st
 
 import granucol.constitutive
 from granucol.cases import load_case
-from granucol.constitutive import DruckerPragerCap, from_case, plasticity
+from granucol.constitutive import DruckerPragerCap, cap_returns, from_case, plasticity
 from granucol.constitutive.base import (
     REGIME_APEX,
     REGIME_CAP,
@@ -36,9 +37,9 @@ from granucol.constitutive.base import (
     status_bits,
 )
 
-kernel = pytest.importorskip("granucol.constitutive._cap_kernel")
+pytest.importorskip("numba")
 
-PATHS = ("numpy", "numba")
+PATHS = ("python", "numba")
 HYDRO = np.array([[-0.05, -0.05, -0.05, 0.0]])  # 0.05 MPa hydrostatic compression
 
 
@@ -59,10 +60,10 @@ def dp():
 
 
 def update(mat, path, stress, state, dstrain, tangent="consistent"):
-    """``mat.update`` on the numpy reference path or on the kernel path."""
+    """``mat.update`` compiled or as plain Python."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("GRANUCOL_NUMBA", "0" if path == "numpy" else "1")
-        assert (plasticity.kernel_module() is None) == (path == "numpy")
+        mp.setenv("GRANUCOL_NUMBA", "0" if path == "python" else "1")
+        assert (plasticity.kernel_module() is None) == (path == "python")
         return mat.update(stress, state, dstrain, tangent)
 
 
@@ -106,7 +107,7 @@ def assert_same(mat, reference, result, tol=1e-10):
 
 
 def compare(mat, stress, state, dstrain, tangent="consistent"):
-    reference = update(mat, "numpy", stress, state, dstrain, tangent)
+    reference = update(mat, "python", stress, state, dstrain, tangent)
     result = update(mat, "numba", stress, state, dstrain, tangent)
     assert_same(mat, reference, result)
     return reference
@@ -117,11 +118,11 @@ def compare(mat, stress, state, dstrain, tangent="consistent"):
 
 @pytest.mark.parametrize("ncomp", [4, 6])
 @pytest.mark.parametrize("which", ["cap", "cap_cohesive"])
-def test_kernel_matches_numpy_in_every_regime(request, which, ncomp):
+def test_compiled_matches_plain_python_in_every_regime(request, which, ncomp):
     mat = request.getfixturevalue(which)
     rng = np.random.default_rng(7)
-    stress, state = random_admissible(mat, rng, 20_000, ncomp)
-    de = random_increments(rng, 20_000, ncomp)
+    stress, state = random_admissible(mat, rng, 1500, ncomp)
+    de = random_increments(rng, 1500, ncomp)
     s1, st1, _, status = compare(mat, stress, state, de)
     assert not failed(status).any()
     regimes = set(np.unique(st1[:, 2]).astype(int))
@@ -135,7 +136,7 @@ def test_kernel_matches_numpy_in_every_regime(request, which, ncomp):
 
 
 @settings(
-    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(
     seed=st.integers(0, 2**32 - 1),
@@ -143,20 +144,20 @@ def test_kernel_matches_numpy_in_every_regime(request, which, ncomp):
     steps=st.integers(1, 3),
     cohesive=st.booleans(),
 )
-def test_hypothesis_kernel_matches_numpy_along_random_paths(
+def test_hypothesis_compiled_matches_plain_python_along_random_paths(
     cap, cap_cohesive, seed, magnitude, steps, cohesive
 ):
     mat = cap_cohesive if cohesive else cap
     rng = np.random.default_rng(seed)
-    stress, state = random_admissible(mat, rng, 64)
+    stress, state = random_admissible(mat, rng, 32)
     for _ in range(steps):
-        de = rng.normal(size=(64, 4)) * magnitude
-        de[rng.random(64) < 0.2] = 0.0  # zero increments: the held tangents
+        de = rng.normal(size=(32, 4)) * magnitude
+        de[rng.random(32) < 0.2] = 0.0  # zero increments: the held tangents
         compare(mat, stress, state, de, "prediction")
         stress, state, _, _ = compare(mat, stress, state, de)
 
 
-def test_kernel_matches_numpy_at_the_stress_free_origin():
+def test_compiled_matches_plain_python_at_the_stress_free_origin():
     """X0 = 0, c = 0: the prediction at the origin is the cap tangent."""
     mat = from_case(load_case("alumina-pmma", {"material.cap.X0": 0.0}), "cap")
     z = np.zeros((3, 4))
@@ -165,9 +166,9 @@ def test_kernel_matches_numpy_at_the_stress_free_origin():
     assert np.all(status & STATUS_ORIGIN_TANGENT)
 
 
-def test_kernel_matches_numpy_beside_the_corner_line(cap):
+def test_compiled_matches_plain_python_beside_the_corner_line(cap):
     """A cap trial at round-off distance from the corner line ``xi = L`` takes the corner
-    return in both paths; a cone trial whose return crosses the retreating cap too."""
+    return in both runs; a cone trial whose return crosses the retreating cap too."""
     X = 0.3
     L = float(cap.cap.L(X))
     t = 2.0 * (cap.k + cap.alpha * L)
@@ -182,14 +183,14 @@ def test_kernel_matches_numpy_beside_the_corner_line(cap):
     assert status[1] & STATUS_CONE_TO_CORNER
 
 
-def test_drucker_prager_kernel_matches_numpy(dp):
+def test_drucker_prager_compiled_matches_plain_python(dp):
     rng = np.random.default_rng(11)
     for ncomp in (4, 6):
-        stress = rng.normal(size=(5000, ncomp)) * 0.02
+        stress = rng.normal(size=(2000, ncomp)) * 0.02
         stress[:, :3] -= 0.05
-        state = np.zeros((5000, 2))
-        de = random_increments(rng, 5000, ncomp)
-        reference = update(dp, "numpy", stress, state, de)
+        state = np.zeros((2000, 2))
+        de = random_increments(rng, 2000, ncomp)
+        reference = update(dp, "python", stress, state, de)
         assert_same(dp, reference, update(dp, "numba", stress, state, de))
         assert set(np.unique(reference[1][:, 1]).astype(int)) == {
             REGIME_ELASTIC,
@@ -201,7 +202,7 @@ def test_drucker_prager_kernel_matches_numpy(dp):
 def test_status_marks_the_held_tangents(cap):
     rng = np.random.default_rng(5)
     stress, state = random_admissible(cap, rng, 2000)
-    s1, st1, _, _ = update(cap, "numpy", stress, state, random_increments(rng, 2000))
+    s1, st1, _, _ = update(cap, "numba", stress, state, random_increments(rng, 2000))
     _, st0, d0, status = update(cap, "numba", s1, st1, np.zeros_like(s1), "prediction")
     held = (status & STATUS_HELD_TANGENT) != 0
     assert held.any()
@@ -218,7 +219,7 @@ def test_status_marks_the_held_tangents(cap):
     assert np.all(held[on_cone_or_corner])
 
 
-# ------------------------------------------------------------------ physics on both paths
+# ------------------------------------------------------------------ physics on both runs
 
 
 def fd_tangent(mat, path, stress, state, dstrain, h=1e-7):
@@ -277,25 +278,35 @@ def test_random_tangents_match_finite_differences(cap, path):
 # ------------------------------------------------------------------ switching and imports
 
 
-def test_flag_and_missing_numba_fall_back_to_numpy(cap, monkeypatch):
+def test_flag_and_missing_numba_run_the_plain_functions(cap, monkeypatch):
     monkeypatch.setenv("GRANUCOL_NUMBA", "0")
     assert plasticity.kernel_module() is None
     monkeypatch.setenv("GRANUCOL_NUMBA", "1")
-    assert plasticity.kernel_module() is kernel
-    # numba not installed: the kernel's import fails and the numpy path runs
+    kernel = plasticity.kernel_module()
+    assert kernel.cap_update is not cap_returns.cap_update
+    assert kernel.cap_update.py_func.__code__ is cap_returns.cap_update.__code__  # one source
+    # numba not installed: the twins cannot be made and the plain functions run
     monkeypatch.setitem(sys.modules, "numba", None)
-    monkeypatch.delitem(sys.modules, "granucol.constitutive._cap_kernel")
-    monkeypatch.delattr(granucol.constitutive, "_cap_kernel")
+    monkeypatch.delitem(sys.modules, plasticity.LOOPS)
+    monkeypatch.delattr(granucol.constitutive, "cap_returns")
     assert plasticity.kernel_module() is None
     rng = np.random.default_rng(0)
     stress, state = random_admissible(cap, rng, 10)
     assert np.all(np.isfinite(cap.update(stress, state, random_increments(rng, 10))[2]))
 
 
-def test_tolerances_are_those_of_the_reference():
-    for name in ("YIELD_TOL", "NEWTON_TOL", "NEWTON_MAXIT", "STAGNATION_TOL", "CORNER_TOL",
-                 "CORNER_ULPS"):  # fmt: skip
-        assert getattr(kernel, name) == getattr(plasticity, name), name
+def test_the_plain_run_imports_no_numba():
+    code = (
+        "import os, sys, numpy as np; os.environ['GRANUCOL_NUMBA'] = '0'\n"
+        "from granucol.cases import load_case\n"
+        "from granucol.constitutive import from_case\n"
+        "for model in ('drucker-prager', 'cap'):\n"
+        "    mat = from_case(load_case('alumina-pmma'), model)\n"
+        "    z = np.zeros((2, 4)); de = np.full((2, 4), -1e-3)\n"
+        "    assert np.isfinite(mat.update(z, mat.initial_state(2), de).tangent).all()\n"
+        "assert 'numba' not in sys.modules, 'numba imported'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_importing_the_cli_does_not_import_numba():

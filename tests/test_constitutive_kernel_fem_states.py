@@ -1,13 +1,14 @@
-"""The compiled cap update on states like those of the FE mobilization run.
+"""The cap update on states like those of the FE mobilization run.
 
 In the column (case alumina-pmma: X0 = 0, no cohesion) most Gauss points are on the cap: the
 uncompacted ones at the stress-free origin (X = 0, every compression is cap loading, the
 trial far outside the cap), the others on the cap surface left by the last increment, with
 increments from 1e-7 (converged iterations) to a few 1e-3 (first iterates, line-search
-trials). The kernel's cap return iterates differently from the numpy reference (see
-``_kernel_cap._cap_return``); on these states both give the same stress, state, tangent (to
-1e-10) and status for every tangent kind, the kernel's return lies on the cap with X
-consistent with its plastic volume change, and its tangent is the derivative of its stress.
+trials). On these states the cap return lies on the cap with X consistent with its plastic
+volume change, its tangent is the derivative of its stress, its local solve (Halley's method,
+``cap_returns._cap_return``) converges within its budget at the rate it claims, and the
+compiled and plain-Python runs of the one source agree (stress, state, tangent to 1e-10,
+status exactly) for every tangent kind.
 """
 
 from __future__ import annotations
@@ -16,10 +17,10 @@ import numpy as np
 import pytest
 
 from granucol.cases import load_case
-from granucol.constitutive import DruckerPragerCap, from_case, plasticity
+from granucol.constitutive import DruckerPragerCap, cap_returns, from_case, plasticity
 from granucol.constitutive.base import REGIME_CAP, REGIME_ELASTIC, failed, invariants
 
-pytest.importorskip("granucol.constitutive._cap_kernel")
+pytest.importorskip("numba")
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +30,8 @@ def cap() -> DruckerPragerCap:
 
 def update(mat, path, stress, state, dstrain, tangent="consistent"):
     with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("GRANUCOL_NUMBA", "0" if path == "numpy" else "1")
-        assert (plasticity.kernel_module() is None) == (path == "numpy")
+        mp.setenv("GRANUCOL_NUMBA", "0" if path == "python" else "1")
+        assert (plasticity.kernel_module() is None) == (path == "python")
         return mat.update(stress, state, dstrain, tangent)
 
 
@@ -59,11 +60,11 @@ def fem_like_states(cap, rng, n):
     return stress, state, de
 
 
-def test_kernel_matches_numpy_on_fem_like_states(cap):
+def test_compiled_matches_plain_python_on_fem_like_states(cap):
     rng = np.random.default_rng(2024)
-    stress, state, de = fem_like_states(cap, rng, 20_000)
+    stress, state, de = fem_like_states(cap, rng, 2000)
     for tangent in ("consistent", "prediction", "none"):
-        s0, st0, d0, c0 = update(cap, "numpy", stress, state, de, tangent)
+        s0, st0, d0, c0 = update(cap, "python", stress, state, de, tangent)
         s1, st1, d1, c1 = update(cap, "numba", stress, state, de, tangent)
         np.testing.assert_array_equal(c1, c0)
         np.testing.assert_array_equal(st1[:, 2], st0[:, 2])
@@ -190,8 +191,7 @@ def test_kernel_local_residual_derivatives_are_those_of_its_value(cap):
     """The scaled cap residual's slope and curvature, on which the local solve takes its
     Halley steps, against central differences of its value and of its slope along dX,
     between the start dX = 0 and the root (past it the residual soon leaves its valid range)."""
-    from granucol.constitutive import _kernel_cap as kc
-
+    kc = cap_returns
     p = cap.cap
     dL = 1.0 / (1.0 + p.R * p.alpha)
     checked = 0

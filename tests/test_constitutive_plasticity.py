@@ -26,7 +26,7 @@ from granucol.constitutive.base import (
     STATUS_ORIGIN_TANGENT,
     invariants,
 )
-from granucol.constitutive.plasticity import cap_solve, elastic_trial
+from granucol.constitutive.cap_returns import _cap_residual, _cap_return
 from granucol.constitutive.returns import STAGNATION_TOL
 
 PHI = math.radians(37.0)
@@ -180,9 +180,9 @@ def _check_admissible(cap, new, st_new, tol=STAGNATION_TOL):
     """Inside or on the surfaces, and on one after a plastic return, to ``tol`` of the stress.
 
     The default is the local solve's own contract: it accepts a residual of
-    ``STAGNATION_TOL`` (1e-9) once its bracket has collapsed to round-off. Its test used
-    1e-10 until a random path found a cap return at X = 8.6 MPa (a 5 % strain increment)
-    that the compiled kernel left 1.3e-10 inside the cap, the numpy reference 7e-12.
+    ``STAGNATION_TOL`` (1e-9) once its bracket has collapsed to round-off (the example of
+    the hypothesis test below: a cap return at X = 8.6 MPa, a 5 % strain increment, ends
+    1.3e-10 inside the cap).
     """
     assert np.all(np.isfinite(new)) and np.all(np.isfinite(st_new))
     f_cone, f_cap = cap.yield_functions(new, st_new[:, 1])
@@ -240,19 +240,33 @@ def test_update_does_not_modify_inputs(cap):
 # ------------------------------------------------------------------ local Newton
 
 
-def test_local_newton_converges_quadratically(cap):
+def test_local_solve_converges_at_least_quadratically(cap):
+    """The cap return's residual ``r`` (eq 5.25 at the iterate, :func:`_cap_residual`) after
+    each evaluation of the local solve (budgets 1, 2, ...: an unconverged return keeps its
+    last iterate): down to 1e-14 of the trial stress within 6 evaluations, at the cubic
+    rate of Halley's steps, ``e_{k+1} <= C e_k^3``, above round-off."""
     stress = hydro(0.05)
     de = np.array([[-0.004, -0.012, -0.002, 0.003]])
-    tr = elastic_trial(stress, de, cap.K, cap.G)
-    sol = cap_solve(-tr.i1, tr.t, np.array([0.15]), cap.K, cap.G, cap.cap)
-    h = [e for e in sol.history if e > 0]
-    assert sol.converged.all() and sol.iterations <= 10
-    assert h[-1] <= 1e-14
-    # once in the quadratic regime: e_{k+1} <= C e_k^2
-    pairs = [(a, b) for a, b in zip(h[:-1], h[1:], strict=True) if a < 1e-2 and b > 1e-13]
-    assert pairs, h
+    i1, t_tr, _ = invariants(stress + de @ cap.elastic_tangent(4).T)
+    xi_tr, t_tr = float(-i1[0]), float(t_tr[0])
+    X_n, p = 0.15, cap.cap
+    scale = xi_tr + t_tr
+    history = []
+    for budget in range(1, 11):
+        ret = _cap_return(xi_tr, t_tr, X_n, cap.K, cap.G, p.alpha, p.k, p.R, p.W, p.D, budget,
+                          True)  # fmt: skip
+        dX = ret[7] - X_n
+        r = _cap_residual(dX, xi_tr - p.L(X_n), X_n - p.L(X_n), t_tr,
+                          math.exp(-p.D * X_n / 3.0), cap.K, cap.G, p.R, p.W, p.D, p.dL)[0]
+        history.append(abs(r) / scale)
+        if ret[8]:
+            break
+    assert ret[8] and len(history) <= 6 and history[-1] <= 1e-14, history
+    pairs = [(a, b) for a, b in zip(history[:-1], history[1:], strict=True)
+             if a < 0.05 and b > 1e-15]  # fmt: skip
+    assert len(pairs) >= 2, history
     for a, b in pairs:
-        assert b <= 10.0 * a * a, h
+        assert b <= 30.0 * a**3, history
 
 
 def test_cone_return_keeps_the_cap_behind_the_origin(cap):

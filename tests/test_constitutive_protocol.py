@@ -25,7 +25,7 @@ from granucol.constitutive.driver import hydrostatic
 from granucol.errors import ConvergenceError
 
 MODELS = ("elastic", "drucker-prager", "cap", "cap-thesis")
-PATHS = ("numpy", "numba")
+PATHS = ("python", "numba")
 
 
 def _material(model):
@@ -46,7 +46,7 @@ def _inputs(mat, n=300, seed=2):
 @pytest.mark.parametrize("path", PATHS)
 @pytest.mark.parametrize("model", MODELS)
 def test_tangent_kind_changes_only_the_tangent(model, path, monkeypatch):
-    monkeypatch.setenv("GRANUCOL_NUMBA", "0" if path == "numpy" else "1")
+    monkeypatch.setenv("GRANUCOL_NUMBA", "0" if path == "python" else "1")
     mat = _material(model)
     assert isinstance(mat, Material)
     stress, state, de = _inputs(mat)
@@ -71,7 +71,7 @@ def test_tangent_kind_changes_only_the_tangent(model, path, monkeypatch):
 def test_an_unconverged_cap_return_is_a_failed_status_not_a_corner(path, monkeypatch):
     """A cap return cut off after 3 local iterations (it needs about 10): status < 0 with
     the cap bit, and the point stays a cap point (no silent re-route to the corner)."""
-    monkeypatch.setenv("GRANUCOL_NUMBA", "0" if path == "numpy" else "1")
+    monkeypatch.setenv("GRANUCOL_NUMBA", "0" if path == "python" else "1")
     mat = _material("cap")
     stress = np.array([[-0.05, -0.05, -0.05, 0.0]])
     state = np.array([[0.0, 0.15, 0.0]])

@@ -1,11 +1,10 @@
 """Drucker-Prager and Drucker-Prager cap plasticity: the material models.
 
-The classes here hold the parameters and state and dispatch each update to the compiled
-kernel (:func:`kernel_module`) or to the numpy reference: the elastic predictor and the
-assembly of stress and consistent tangent in :mod:`.assembly`, the implicit returns in
-invariant space (cone, apex, cap, corner) in :mod:`.returns`, the routing of the cap's points
-and its prediction operator in :mod:`.cap_integration`. Their names stay importable from
-here. Inside the returns compression-positive auxiliaries are used: ``xi = -I1``.
+The classes here hold the parameters and state and run the update loops of
+:mod:`.returns` (Drucker-Prager) and :mod:`.cap_returns` (the cap), the return algorithms in
+invariant space written once: compiled by numba (:func:`kernel_module`), or as plain Python
+where numba is missing or ``GRANUCOL_NUMBA=0``. Inside the returns compression-positive
+auxiliaries are used: ``xi = -I1``.
 
 Drucker-Prager (thesis 5.2, eq 5.14): ``f = t + alpha I1 - k = t - F(xi)``, ``F(xi) = k +
 alpha xi``; alpha, k from phi, c by eqs 5.15-5.17 (outer cone), or inner cone / plane strain.
@@ -22,44 +21,34 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from types import ModuleType
+from typing import Any
 
 import numpy as np
 
 from granucol.choices import DP_MATCHINGS
 from granucol.compiled import compiled
-from granucol.constitutive.assembly import Trial, assemble, elastic_trial, identity_jacobian
+from granucol.constitutive import cap_returns
 from granucol.constitutive.base import (
-    REGIME_ELASTIC,
     MaterialBase,
     TangentKind,
     Update,
     check_arrays,
     check_tangent_kind,
+    deviatoric_projector,
     invariants,
     isotropic_tangent,
     signed_status,
-)
-from granucol.constitutive.cap_integration import (
-    CapIntegration,
-    integrate_cap,
-    prediction_tangent,
+    unit_m,
 )
 from granucol.constitutive.elastic import ElasticParameters
 from granucol.constitutive.returns import (
     CORNER_TOL,
     CORNER_ULPS,
+    MODES,
     NEWTON_MAXIT,
     NEWTON_TOL,
     STAGNATION_TOL,
     YIELD_TOL,
-    CapSolve,
-    Return,
-    cap_return,
-    cap_solve,
-    cone_return,
-    corner_return,
-    yield_scale,
 )
 
 __all__ = [
@@ -71,31 +60,48 @@ __all__ = [
     "STAGNATION_TOL",
     "YIELD_TOL",
     "CapParameters",
-    "CapSolve",
     "DruckerPrager",
     "DruckerPragerCap",
-    "Return",
-    "Trial",
-    "assemble",
-    "cap_return",
-    "cap_solve",
-    "cone_return",
-    "corner_return",
     "drucker_prager_constants",
-    "elastic_trial",
     "kernel_module",
+    "run_loop",
 ]
 
 MATCHINGS = DP_MATCHINGS
+#: the module of the update loops (its marked functions, :func:`granucol.compiled.jit`)
+LOOPS = "granucol.constitutive.cap_returns"
 
 
-def kernel_module() -> ModuleType | None:
-    """The compiled point loops (:mod:`._cap_kernel`), or None for the numpy reference.
+def kernel_module() -> Any:
+    """The numba twins of the update loops (:func:`granucol.compiled.compiled` of
+    :mod:`.cap_returns`), or None where the plain-Python functions run (numba missing or
+    ``GRANUCOL_NUMBA=0``); numba is imported at the first update, not with granucol."""
+    return compiled(LOOPS)
 
-    None where numba is not installed or ``GRANUCOL_NUMBA=0`` (:func:`granucol.compiled.compiled`);
-    the import happens at the first update, not with granucol.
+
+def run_loop(name: str, *args: Any) -> Any:
+    """The update loop ``name`` of :mod:`.cap_returns` on ``args``: compiled, or plain Python.
+
+    The plain run takes the float parameters as numpy float64 and ignores floating-point
+    warnings, so that a division by zero gives inf or nan as in the compiled code (numba's
+    ``error_model="numpy"``), not a ZeroDivisionError.
     """
-    return compiled("granucol.constitutive._cap_kernel")
+    kernel = kernel_module()
+    if kernel is not None:
+        return getattr(kernel, name)(*args)
+    plain = tuple(np.float64(a) if type(a) is float else a for a in args)
+    with np.errstate(all="ignore"):
+        return getattr(cap_returns, name)(*plain)
+
+
+_VOIGT: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _voigt(ncomp: int) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` and the deviatoric projector for ``ncomp`` (made once: the loops only read them)."""
+    if ncomp not in _VOIGT:
+        _VOIGT[ncomp] = (unit_m(ncomp), deviatoric_projector(ncomp))
+    return _VOIGT[ncomp]
 
 
 def drucker_prager_constants(
@@ -175,9 +181,6 @@ class _Plastic(MaterialBase):
     def elastic_tangent(self, ncomp: int = 4) -> np.ndarray:
         return isotropic_tangent(self.K, self.G, ncomp)
 
-    def _scale(self, xi: np.ndarray, t: np.ndarray, k: float) -> np.ndarray:
-        return yield_scale(xi, t, k, self.E)
-
     def update(
         self,
         stress: np.ndarray,
@@ -185,22 +188,15 @@ class _Plastic(MaterialBase):
         dstrain: np.ndarray,
         tangent: TangentKind = "consistent",
     ) -> Update:
-        """The return of the compiled kernel, or of :meth:`_update_numpy` (the reference)
-        where numba is missing or ``GRANUCOL_NUMBA=0``."""
+        """The update loop of the model (:func:`run_loop`): compiled, or plain Python."""
         check_tangent_kind(tangent)
-        kernel = kernel_module()
-        if kernel is None:
-            return self._update_numpy(stress, state, dstrain, tangent)
-        # the kernels only read their inputs (they return new arrays): no copies
+        # the loops only read their inputs (they return new arrays): no copies
         stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state, copy=False)
-        s, st, d, status = self._kernel_update(kernel, stress, state, dstrain, tangent)
+        s, st, d, status = self._loop(stress, state, dstrain, MODES[tangent])
         return Update(s, st, d if tangent != "none" else None, signed_status(status))
 
-    def _kernel_update(self, kernel, stress, state, dstrain, tangent):  # pragma: no cover
+    def _loop(self, stress, state, dstrain, mode):  # pragma: no cover
         raise NotImplementedError
-
-    def _update_numpy(self, stress, state, dstrain, tangent="consistent") -> Update:
-        raise NotImplementedError  # pragma: no cover
 
 
 class DruckerPrager(_Plastic):
@@ -235,41 +231,11 @@ class DruckerPrager(_Plastic):
         i1, t, _ = invariants(stress)
         return t + self.alpha * i1 - self.k
 
-    def _kernel_update(self, kernel, stress, state, dstrain, tangent):
-        return kernel.update_dp(self, stress, state, dstrain, tangent)
-
-    def _update_numpy(self, stress, state, dstrain, tangent="consistent") -> Update:
-        """The reference. ``"prediction"``: the consistent tangent at a zero increment."""
-        check_tangent_kind(tangent)
-        stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state)
-        stress_new, state_new, d = self._integrate(stress, state, dstrain)
-        if tangent == "prediction" and dstrain.any():
-            d = self._integrate(stress, state, np.zeros_like(dstrain))[2]
-        status = np.zeros(stress.shape[0], dtype=np.int64)
-        return Update(stress_new, state_new, None if tangent == "none" else d, status)
-
-    def _integrate(self, stress, state, dstrain):
-        K, G = self.K, self.G
-        tr = elastic_trial(stress, dstrain, K, G)
-        xi_tr = -tr.i1
-        npts = xi_tr.shape[0]
-        f = tr.t - (self.k + self.alpha * xi_tr)
-        plastic = f > YIELD_TOL * self._scale(xi_tr, tr.t, self.k)
-        i1 = tr.i1.copy()
-        ratio = np.ones(npts)
-        a = identity_jacobian(npts)
-        regime = np.full(npts, REGIME_ELASTIC, dtype=np.int64)
-        if plastic.any():
-            ret = cone_return(xi_tr[plastic], tr.t[plastic], K, G, self.alpha, self.k)
-            i1[plastic] = -ret.xi
-            ratio[plastic] = ret.ratio
-            a[plastic] = ret.a
-            regime[plastic] = ret.regime
-        stress_new, tangent = assemble(tr, i1, ratio, a, K, G)
-        state_new = state.copy()
-        state_new[:, 0] += (tr.i1 - i1) / (3.0 * K)
-        state_new[:, 1] = regime
-        return stress_new, state_new, tangent
+    def _loop(self, stress, state, dstrain, mode):
+        """:func:`.returns.dp_update`; ``"prediction"``: the consistent tangent at a zero
+        increment."""
+        return run_loop("dp_update", stress, state, dstrain, mode, self.K, self.G, self.E,
+                        self.alpha, self.k, *_voigt(stress.shape[-1]))  # fmt: skip
 
     def __repr__(self) -> str:
         return f"DruckerPrager(E={self.E:g}, nu={self.nu:g}, alpha={self.alpha:.4g}, k={self.k:g})"
@@ -283,9 +249,9 @@ class DruckerPragerCap(_Plastic):
     equilibrium converges quadratically. The ``"prediction"`` operator (what a solver asks for
     at the first iterate of an increment) is, for a point left on the cone, cap or corner by
     the last step, the tangent of that regime, and at the stress-free state with the cap at
-    the origin (X0 = 0, c = 0) the cap tangent of hydrostatic compression (see
-    ``_prediction_tangent``): the consistent tangent of a zero increment there is the elastic
-    one, only the derivative for unloading. A local return that does not converge in
+    the origin (X0 = 0, c = 0) the cap tangent of hydrostatic compression
+    (:func:`.cap_returns._prediction`): the consistent tangent of a zero increment there is
+    the elastic one, only the derivative for unloading. A local return that does not converge in
     ``local_maxit`` iterations is reported with a failed status. State: ``eps_v_p`` (accumulated
     plastic volumetric strain, tension positive: compaction is negative), ``X``
     (compression-positive I1 where the cap meets the hydrostatic axis, MPa), ``regime``.
@@ -348,32 +314,12 @@ class DruckerPragerCap(_Plastic):
         f_cap = np.where(xi > L, rho - (X - L), -np.inf)
         return f_cone, f_cap
 
-    def _kernel_update(self, kernel, stress, state, dstrain, tangent):
-        return kernel.update_cap(self, stress, state, dstrain, tangent)
-
-    def _update_numpy(self, stress, state, dstrain, tangent="consistent") -> Update:
-        """The reference implementation; :mod:`._kernel_cap` transcribes it point by point."""
-        check_tangent_kind(tangent)
-        stress, state, dstrain = check_arrays(stress, state, dstrain, self.n_state)
-        res = self._integrate(stress, state, dstrain)
-        d, bits = res.tangent, res.bits
-        if tangent == "prediction":
-            start = res if not dstrain.any() else self._integrate(
-                stress, state, np.zeros_like(dstrain))
-            d = start.tangent.copy()
-            bits = bits | self._prediction_tangent(start, state[:, 2], d)
-        return Update(res.stress, res.state, None if tangent == "none" else d,
-                      signed_status(bits))  # fmt: skip
-
-    def _integrate(self, stress, state, dstrain) -> CapIntegration:
-        """Stress, state, consistent tangent and status bits of the return
-        (:func:`.cap_integration.integrate_cap`)."""
-        return integrate_cap(self, stress, state, dstrain)
-
-    def _prediction_tangent(self, start: CapIntegration, previous, tangent) -> np.ndarray:
-        """The prediction operator, in ``tangent`` in place, and the status bits of the points
-        concerned (:func:`.cap_integration.prediction_tangent`)."""
-        return prediction_tangent(self, start, previous, tangent)
+    def _loop(self, stress, state, dstrain, mode):
+        """:func:`.cap_returns.cap_update`."""
+        p = self.cap
+        return run_loop("cap_update", stress, state, dstrain, mode, int(self.local_maxit),
+                        self.K, self.G, self.E, p.alpha, p.k, p.R, p.W, p.D,
+                        *_voigt(stress.shape[-1]))  # fmt: skip
 
     def __repr__(self) -> str:
         return (

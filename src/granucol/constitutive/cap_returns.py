@@ -1,14 +1,13 @@
-"""Compiled (numba) point loops of the cap update (:class:`.plasticity.DruckerPragerCap`).
+"""The cap's return algorithms, written once (:class:`.plasticity.DruckerPragerCap`; thesis
+5.3, closest-point return of Hofstetter, Simo & Taylor 1993).
 
-Each function is the one-point transcription of the numpy function named in its docstring
-(:mod:`.returns`, :mod:`.cap_integration`), with the same formulas in the same order, except
-where said (round-off differences). The one algorithmic difference is the cap return's local
-Newton (:func:`_cap_return`): it iterates on a rescaled residual with the same root
-(:func:`_scaled_residual`) by Halley's method (4.0 evaluations per cap point of the FE
-mobilization run against the reference's 6.8), to the common tolerance. The routing
-decisions (which return a point gets) are in :func:`_cap_point`, the prediction operator in
-:func:`_prediction`; the predictor, tangent assembly and cone return come from
-:mod:`._kernel_dp`. Loaded through :mod:`._cap_kernel`.
+Point functions, compiled or plain as those of :mod:`.returns` (whose predictor, tangent and
+cone return they use): :func:`_cap_point` routes a point to the elastic, cone (apex), cap or
+corner return, :func:`_cap_return` is the cap return (eq 5.25; Halley's method on a rescaled
+residual), :func:`_corner` the cone-cap corner, :func:`_prediction` the prediction operator,
+:func:`cap_update` the update of all points.
+The cap data are scalars: ``alpha, k`` of the cone, ``R``, ``W``, ``D`` (eq 4.14), with
+``L(X) = (X - R k) / (1 + R alpha)`` and ``kappa(X) = W [1 - exp(-D X / 3)]``.
 """
 
 from __future__ import annotations
@@ -17,27 +16,7 @@ import math
 
 import numpy as np
 
-from granucol.constitutive._kernel_dp import (
-    CORNER_TOL,
-    CORNER_ULPS,
-    EPS,
-    MODE_NONE,
-    MODE_PREDICTION,
-    MODES,
-    NEWTON_MAXIT,
-    NEWTON_TOL,
-    STAGNATION_TOL,
-    YIELD_TOL,
-    _cone,
-    _is_zero,
-    _jit,
-    _jit_fused,
-    _nanmax,
-    _store,
-    _tangent,
-    _trial,
-    _voigt,
-)
+from granucol.compiled import jit
 from granucol.constitutive.base import (
     REGIME_APEX,
     REGIME_CAP,
@@ -52,22 +31,47 @@ from granucol.constitutive.base import (
     STATUS_NEAR_CORNER,
     STATUS_ORIGIN_TANGENT,
 )
+from granucol.constitutive.returns import (
+    CORNER_TOL,
+    CORNER_ULPS,
+    EPS,
+    MODE_NONE,
+    MODE_PREDICTION,
+    NEWTON_MAXIT,
+    NEWTON_TOL,
+    STAGNATION_TOL,
+    YIELD_TOL,
+    _cone,
+    _is_zero,
+    _nanmax,
+    _store,
+    _tangent,
+    _trial,
+    dp_update,
+)
+
+__all__ = ["cap_update", "dp_update"]
 
 
-@_jit
+@jit
 def _L(X, alpha, k, R):
     return (X - R * k) / (1.0 + R * alpha)
 
 
-@_jit
+@jit
 def _kappa(X, W, D):
     return W * (1.0 - np.exp(-D * X / 3.0))
 
 
-@_jit
+@jit
 def _cap_residual(dX, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
-    """:func:`.returns._cap_residual` for one point; ``e_n = exp(-D X_n / 3)``, and
-    ``exp(-D dX / 3)`` from the ``expm1`` (equal to round-off: one transcendental less)."""
+    """The residual ``r`` of the cap return as a function of the cap advance ``dX = X - X_n``
+    (``b0 = xi_tr - L_n``, ``c0 = X_n - L_n``, ``e_n = exp(-D X_n / 3)``): given X,
+    ``xi = xi_tr - 3K (kappa - kappa_n)``, ``d = xi - L(X)``, the multiplier
+    ``gamma = (kappa - kappa_n) / (3 d)``, ``t = t_tr / (1 + G R^2 gamma)`` and
+    ``r = sqrt(d^2 + R^2 t^2) - (X - L(X))``: the return point lies on the cap (eq 5.25).
+    Small differences (``dkappa``, ``d``) are formed without cancellation (accurate next to
+    the corner). Returns ``(r, dr/ddX, ok, dkappa, d, t, gamma, den, rho, kappa')``."""
     R2 = R * R
     em1 = np.expm1(-D * dX / 3.0)
     dkappa = -W * e_n * em1
@@ -88,10 +92,10 @@ def _cap_residual(dX, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
     return r, dr, ok, dkappa, d, t, gam, den, rho, kp
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _cap_tangent_data(xi_tr, t_tr, X_n, dX, dkappa, kp, d, t, gam, den, rho, dr, K, G, R, dL):
-    """The rest of :func:`.returns.cap_return` from the residual's values at ``dX``:
-    ``(xi, t, ratio, a00, a01, a10, a11, X)``."""
+    """The cap return's point and its exact Jacobian (the implicit derivative of the root)
+    from the residual's values at ``dX``: ``(xi, t, ratio, a00, a01, a10, a11, X)``."""
     xi = xi_tr - 3.0 * K * dkappa
     X = X_n + dX
     R2 = R * R
@@ -116,9 +120,9 @@ def _cap_tangent_data(xi_tr, t_tr, X_n, dX, dkappa, kp, d, t, gam, den, rho, dr,
     return xi, t, i_den, dxi_dxitr, -dxi_dttr, -dtt_dxitr, dtt_dttr, X
 
 
-@_jit
+@jit
 def _cap_jacobian(dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
-    """:func:`.returns.cap_return` at a given advance ``dX``:
+    """The cap return at a given advance ``dX`` (``dX = 0``: a trial on the cap):
     ``(xi, t, ratio, a00, a01, a10, a11, X)``."""
     dL = 1.0 / (1.0 + R * alpha)
     L_n = _L(X_n, alpha, k, R)
@@ -129,20 +133,16 @@ def _cap_jacobian(dX, xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
                              K, G, R, dL)  # fmt: skip
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
-    """The residual ``r`` of :func:`_cap_residual` divided by ``q = rho / d``:
+    """The residual ``r`` of :func:`_cap_residual` divided by ``q = rho / d`` (the same root):
     ``(r / q, its first and second derivatives, valid, 1 / q, (1/q)', dkappa, kappa', d,
-    den3)``. Not in the reference; the same root.
-
-    ``r / q = d - a / q`` with ``a = c0 + (1 - dL) dX`` and ``q = sqrt(1 + R^2 (t/d)^2)``:
-    ``d`` is close to linear in dX (slope ``-(dL + 3K kappa')``) and ``a / q`` varies slowly,
-    so that Newton from dX = 0 converges in about 4 steps where on ``r`` (whose slope grows
-    2-3x towards the root, and whose first step overshoots to ``d < 0``, then bisected) it
-    takes 7-11. ``t / d = 3 t_tr / den3``, ``den3 = 3 d + G R^2 dkappa``, keeps it smooth
-    through ``d = 0`` (valid while ``den3 > 0``: an overshoot is a Newton point, not a
-    bisection). ``1 / q = den3 / S``, ``S = sqrt(den3^2 + 9 R^2 t_tr^2)``: one square root,
-    one division. ``em1 = expm1(-D dX / 3)`` (:func:`_expm1_step`).
+    den3)``. ``r / q = d - a / q``, ``a = c0 + (1 - dL) dX``, ``q = sqrt(1 + R^2 (t/d)^2)``:
+    ``d`` is close to linear in dX and ``a / q`` varies slowly, so that Newton from dX = 0
+    converges in about 4 steps where on ``r`` (its slope grows 2-3x towards the root, its
+    first step overshoots to ``d < 0``) it takes 7-11. ``t / d = 3 t_tr / den3``, ``den3 = 3 d
+    + G R^2 dkappa``, keeps it smooth through ``d = 0`` (valid while ``den3 > 0``); ``1 / q =
+    den3 / sqrt(den3^2 + 9 R^2 t_tr^2)``. ``em1 = expm1(-D dX / 3)`` (:func:`_expm1_step`).
     """
     R2 = R * R
     dkappa = -W * e_n * em1
@@ -168,12 +168,11 @@ def _scaled_residual(dX, em1, b0, c0, t_tr, e_n, K, G, R, W, D, dL):
             den3)  # fmt: skip
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _expm1_step(em1, x, x_total):
-    """``expm1(x_total)`` from ``em1 = expm1(x_total - x)``: for a small step ``x`` (all but
-    the first iterations, mostly) ``em1 + (1 + em1) expm1(x)`` with the series of
-    ``expm1(x)`` to ``x^7`` (relative error below 3e-19 for ``|x| < 0.01``) in place of a
-    call of ``expm1``."""
+    """``expm1(x_total)`` from ``em1 = expm1(x_total - x)``: for a small step ``x``,
+    ``em1 + (1 + em1) expm1(x)`` with the series of ``expm1(x)`` to ``x^7`` (relative error
+    below 3e-19 for ``|x| < 0.01``) in place of a call of ``expm1``."""
     if abs(x) < 0.01:
         series = x * (1.0 + x * (1.0 / 2.0 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (
             1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0)))))))  # fmt: skip
@@ -181,7 +180,7 @@ def _expm1_step(em1, x, x_total):
     return np.expm1(x_total)
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3, K, G, R, dL,
                    want_tangent):  # fmt: skip
     """:func:`_cap_tangent_data` from the values of :func:`_scaled_residual` at the root
@@ -198,13 +197,13 @@ def _cap_converged(xi_tr, t_tr, X_n, dX, f, df, iq, diq, dkappa, kp, d, den3, K,
                              K, G, R, dL)  # fmt: skip
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _cap_done(f, ok, d, iq, tol, stol, collapsed):
     """``|r| = |f| / iq <= tol`` at a valid point, or a collapsed bracket and a small |r|."""
     return ok and d > 0.0 and (abs(f) <= tol * iq or (collapsed and abs(f) <= stol * iq))
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _halley_step(dX, em1, lo, hi, f, df, d2f, ok, D):
     """One safeguarded Halley step of the local solve from ``dX``: ``(dX, em1, lo, hi)``.
 
@@ -219,27 +218,24 @@ def _halley_step(dX, em1, lo, hi, f, df, d2f, ok, D):
     return new, _expm1_step(em1, -D * (new - dX) / 3.0, -D * new / 3.0), lo, hi
 
 
-@_jit_fused
+@jit(fastmath=True)
 def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
-    """:func:`.returns.cap_return` (its local Newton :func:`.returns.cap_solve`) for one
-    point: ``(xi, t, ratio, a00, a01, a10, a11, X, converged)``.
+    """The closest-point return to the cap (regime 2) with its exact Jacobian:
+    ``(xi, t, ratio, a00, a01, a10, a11, X, converged)``.
 
-    The reference's bracket, safeguard and convergence test (on its residual ``r``, here
-    ``q`` times the scaled one, with ``d > 0``), Halley steps on the scaled residual of
+    ``r > 0`` at ``dX = 0`` (the trial outside the cap) and ``r < 0`` as ``d -> 0+``: a
+    bracket is kept and a step leaving it bisects. The test is on ``r`` (``q`` times the
+    scaled residual, with ``d > 0``): ``|r| <= NEWTON_TOL`` of the trial stress, or a collapsed
+    bracket and ``|r| <= STAGNATION_TOL``. The steps are Halley's on the scaled residual of
     :func:`_scaled_residual` (cubic convergence; its curvature costs no square root or
-    division): 4.0 evaluations on average on the mobilization run's cap points (20,000 of
-    every eighth update), where Newton on the same residual takes 5.4 and the reference 6.8
-    (3.9 and 4.7 on the FE-like states of benchmarks/bench_constitutive.py). The converged
-    dX agrees to the tolerance (~1e-14 of the trial stress); the Jacobian is the last
-    evaluation's.
+    division): 4.0 evaluations on average on the mobilization run's cap points, where Newton
+    on ``r`` takes 6.8. The Jacobian is the last evaluation's.
 
-    The first two evaluations (at most ``maxit - 1``) are not followed by the convergence
-    test and its exit: no routed point converges at the first (its yield function exceeds
-    the tolerance), few at the second (4 % of the run's cap points), and a loop without a
-    data-dependent exit lets the processor overlap the chain of square roots and divisions
-    with the next point's (205 ns against 147 ns per cap point). A point that is converged
-    at such an evaluation keeps its dX and is accepted at the next one; ``maxit`` counts
-    every evaluation, and nothing is accepted unchecked.
+    The first two evaluations (at most ``maxit - 1``) are not followed by the exit test: few
+    points converge there, and a loop without a data-dependent exit lets the processor
+    overlap the chain of square roots and divisions with the next point's (147 against 205
+    ns per cap point). A point converged there keeps its dX and is accepted at the next
+    evaluation; ``maxit`` counts every evaluation, and nothing is accepted unchecked.
     """
     dL = 1.0 / (1.0 + R * alpha)
     L_n = _L(X_n, alpha, k, R)
@@ -272,13 +268,16 @@ def _cap_return(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D, maxit, want_tangent):
     return j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7], False
 
 
-@_jit
+@jit
 def _corner(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
-    """:func:`.returns.corner_return` for one point:
+    """The return to the cone-cap corner ``xi = L(X)``, ``t = F(L)`` (regime 3):
     ``(xi, t, ratio, a00, a01, a10, a11, regime, X, status)``.
 
-    The point stops at its own convergence; the vectorized reference keeps iterating it
-    (at round-off) until every point of the batch has converged.
+    At the corner the cap normal is deviatoric, so only the cone multiplier changes the
+    volume: ``xi_tr - 3K (kappa(X) - kappa_n) = L(X)`` is one monotone equation for X (Newton,
+    bisection safeguard; converged to round-off where the residual, which cancels terms of
+    size 3K W, floors above NEWTON_TOL). Below ``X = R k`` (the cap at the origin) X is held
+    there (``STATUS_CORNER_CLAMPED``) and the stress stays at the corner ``(L = 0, t = k)``.
     """
     dL = 1.0 / (1.0 + R * alpha)
     x_min = R * k
@@ -321,13 +320,17 @@ def _corner(xi_tr, t_tr, X_n, K, G, alpha, k, R, W, D):
 # ------------------------------------------------------------------ models
 
 
-@_jit
+@jit
 def _cap_point(xi_tr, t_tr, X_n, K, G, E, alpha, k, R, W, D, maxit, want_tangent):
-    """Routing of :func:`.cap_integration.integrate_cap` for one point:
+    """Which return a point gets, and its result:
     ``(xi, ratio, X, regime, status, (ratio, a00, a01, a10, a11))``.
 
-    The stress and the state follow from ``xi, ratio, X``, the consistent tangent from the
-    last tuple. A cap return that did not converge keeps its last iterate and is reported
+    Cone side (``xi_tr <= L_n``): the cone return, the cap moved back by its dilatancy (never
+    past the origin), or the corner where the returned point lies beyond the moved cap
+    (``STATUS_CONE_TO_CORNER``). Cap side: the cap return, or the corner for a trial at
+    round-off distance of the corner line (its limit, ``STATUS_NEAR_CORNER``). The stress and
+    state follow from ``xi, ratio, X``, the consistent tangent from the last tuple. A cap
+    return that did not converge keeps its last iterate and is reported
     (``STATUS_CAP_NOT_CONVERGED``), not re-routed.
     """
     x_min = R * k
@@ -373,10 +376,16 @@ def _cap_point(xi_tr, t_tr, X_n, K, G, E, alpha, k, R, W, D, maxit, want_tangent
     return xi, ratio, X, regime, status, (ratio, a00, a01, a10, a11)
 
 
-@_jit
+@jit
 def _prediction(xi_tr, t_tr, X_n, prev, regime, b, K, G, E, alpha, k, R, W, D):
-    """:func:`.cap_integration.prediction_tangent` for one point, from its
-    zero-increment return (``regime``, tangent data ``b``): ``(b, status bits)``."""
+    """The prediction operator of a point from its zero-increment return (``regime``,
+    tangent data ``b``): ``(b, status bits)``.
+
+    A point left on the yield surface by the last step sits on a kink of the update: the
+    elastic tangent is the derivative for unloading. For such a point the tangent of its
+    previous regime ``prev`` (cone, cap, corner) is predicted (``STATUS_HELD_TANGENT``); at the
+    stress-free state with the cap at the origin (no elastic domain) the cap tangent of
+    hydrostatic compression (``STATUS_ORIGIN_TANGENT``)."""
     if regime != REGIME_ELASTIC:
         return b, 0
     x_min = R * k
@@ -397,9 +406,9 @@ def _prediction(xi_tr, t_tr, X_n, prev, regime, b, K, G, E, alpha, k, R, W, D):
     return b, 0
 
 
-@_jit
+@jit
 def cap_update(stress, state, dstrain, mode, maxit, K, G, E, alpha, k, R, W, D, m, P):
-    """:meth:`.plasticity.DruckerPragerCap._update_numpy` over all points:
+    """The cap update of all points:
     ``(stress_new, state_new, tangent, status bits)``; state columns ``eps_v_p, X, regime``.
     ``mode``: ``MODE_*`` (the tangent array is empty for ``MODE_NONE``); ``maxit``: the
     iterations of the cap's local Newton at most."""
@@ -439,12 +448,3 @@ def cap_update(stress, state, dstrain, mode, maxit, K, G, E, alpha, k, R, W, D, 
         status[i] = st
     return stress_new, state_new, tangent, status
 
-
-def update_cap(mat, stress, state, dstrain, tangent="consistent"):
-    """Kernel update of a :class:`.plasticity.DruckerPragerCap` on checked float64 arrays:
-    ``(stress_new, state_new, tangent, status bits)``."""
-    p = mat.cap
-    return cap_update(
-        stress, state, dstrain, MODES[tangent], int(mat.local_maxit), mat.K, mat.G, mat.E,
-        p.alpha, p.k, p.R, p.W, p.D, *_voigt(stress.shape[-1]),
-    )  # fmt: skip
