@@ -165,7 +165,7 @@ def test_the_fem_mobilization_path_imports_no_optimizer_and_no_sparse_linalg():
     nor scipy.sparse.linalg (SuperLU) is imported for it (0.3 s and 0.06 s of start-up)."""
     imported, out = _imported(
         "from granucol.cli import run\n"
-        "import granucol.history, granucol.mobilization\n"
+        "import granucol.mobilization.history\n"
         "from granucol.cases import load_case\n"
         "from granucol.fem.problems import mesh_from_case\n"
         "from granucol.fem.assembly import Assembler\n"

@@ -187,6 +187,38 @@ def test_import_graph_has_no_cycle():
     assert not stale, f"gone: remove from CYCLES: {stale}"
 
 
+def _package_graph(graph: dict[str, set[str]]) -> dict[str, set[str]]:
+    """The import graph between the packages and top-level modules of granucol (its own
+    ``__init__``, the facade that re-exports them, left out)."""
+    def top(module: str) -> str:
+        return ".".join(module.split(".")[:2])
+
+    out: dict[str, set[str]] = {}
+    for module, targets in graph.items():
+        if module == PACKAGE:
+            continue
+        out.setdefault(top(module), set()).update(
+            top(t) for t in targets if t != PACKAGE and top(t) != top(module))
+    for targets in list(out.values()):
+        for t in targets:
+            out.setdefault(t, set())
+    return out
+
+
+def test_no_package_imports_one_that_imports_it_back():
+    """A package (``granucol.mobilization``, ``granucol.fem``, ...) never imports one that
+    imports it, lazily inside a function included: the layers stay layers."""
+    packages = _package_graph(_import_graph())
+    assert "granucol.mobilization" in packages and "granucol.fem" in packages
+    assert not _cycles(packages), [sorted(c) for c in _cycles(packages)]
+
+
+def test_the_package_graph_collapses_modules():
+    graph = {"granucol": {"granucol.a"}, "granucol.a.x": {"granucol.b.y", "granucol"},
+             "granucol.b.y": {"granucol.a"}, "granucol.a": set()}
+    assert _cycles(_package_graph(graph)) == [frozenset({"granucol.a", "granucol.b"})]
+
+
 # ------------------------------------------------- library errors name no CLI flag
 
 def _flag_fields(tree: ast.AST) -> list[str]:

@@ -540,7 +540,7 @@ def test_fem_sweep_over_a_load_history_records_held_and_the_locked_in_force(cli,
 
     import xarray as xr
 
-    from granucol.history import janssen_history
+    from granucol.mobilization.history import janssen_history
 
     sets = {"material.model": "elastic", "mesh.nr": "6", "mesh.nz": "12",
             "history.release": "0.5"}

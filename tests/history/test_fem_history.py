@@ -8,7 +8,7 @@ import pytest
 
 from granucol import mobilization
 from granucol.cases import load_case
-from granucol.history import fem as hfem
+from granucol.mobilization.history import fem as hfem
 
 COARSE = {"mesh.nr": 8, "mesh.nz": 16, "material.model": "elastic"}
 AREA = math.pi * 37.5**2

@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from granucol.cases import load_case
-from granucol.history import janssen as jh
+from granucol.mobilization.history import janssen as jh
 
 R, MU, K, KU, GAMMA, L = 37.5, 0.36, 0.47, 0.8, 6.77e-6, 150.0
 LAM, LAM_U = R / (2 * MU * K), R / (2 * MU * KU)

@@ -189,7 +189,7 @@ def _render(c, results: dict, outputs: Outputs) -> None:
                   f"F_mob = {r['force']:.6g} N{extra}")
         if r.get("held") is False and r.get("reason"):  # Janssen with a free bottom
             con.print(f"  {'':>14}  not held: {r['reason']}")
-        for row in r.get("history", []):  # a load history (granucol.history)
+        for row in r.get("history", []):  # a load history (granucol.mobilization.history)
             con.print(f"  {row['stage']:>14}: top {row['top_stress']:.4g} MPa, bottom "
                       f"{row['bottom_reaction']:.4g} N, wall normal "
                       f"{row['wall_normal_force']:.4g} N, friction "

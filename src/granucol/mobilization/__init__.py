@@ -7,7 +7,7 @@ Thesis sections 3.6.3, 4.4 and 6.3, one route per module:
 - :mod:`.fourier_bessel` the same slice equation with the K(z) of the Fourier-Bessel
   improvement (Fig 3.13)
 - :mod:`.fem` the finite-element test (Figs 6.16-6.19), its result in :mod:`.fem_result`;
-  a case with a load history goes to :mod:`granucol.history`
+  a case with a load history goes to :mod:`granucol.mobilization.history`
 - :mod:`.measurements` measured tests: the CSV format and a fit of the effective mu K
 """
 

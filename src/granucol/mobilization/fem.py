@@ -11,7 +11,7 @@ is pushed at the loaded end until it slides. Two ways to find the onset:
   equilibrium exists (:func:`_bracket_equilibrium`), a bisection on that stress locates the
   last stress with a converged solution (:func:`_bisect_equilibrium`).
 
-A case with a load history (a preload, a free bottom) goes to :mod:`granucol.history`.
+A case with a load history (a preload, a free bottom) goes to :mod:`granucol.mobilization.history`.
 """
 
 from __future__ import annotations
@@ -182,9 +182,9 @@ def fem_mobilization(
     start_time = time.perf_counter()
     if not 0 < tolerance < 0.1:
         raise InputError(f"must lie in (0, 0.1), got {tolerance:g}", field="tolerance")
-    from granucol.history import fem as history_fem
+    from granucol.mobilization.history import fem as history_fem
 
-    if history_fem.history_given(case):  # a preload or a free bottom: granucol.history
+    if history_fem.history_given(case):  # a preload or a free bottom: granucol.mobilization.history
         return history_fem.history_mobilization(case, control, contact, rough_platen,
                                                 tolerance, on_step)
     run = MobilizationRun(case, control, contact, rough_platen)

@@ -1,8 +1,8 @@
 """The result of the finite-element mobilization test (Figs 6.16-6.19) and its constants.
 
 Kept apart from :mod:`granucol.mobilization.fem` (which drives the test and hands a load
-history to :mod:`granucol.history`) so that the history can build the same result without
-importing the driver back.
+history to :mod:`granucol.mobilization.history`) so that the history can build the same
+result without importing the driver back.
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict
     """Janssen mobilization of a case as a JSON-ready dict (MPa, N, mm), optional bounds.
 
     With ``history.bottom = "free"`` the far end carries nothing (``loading.support`` is
-    ignored) and Janssen's model is degenerate (:mod:`granucol.history.janssen`): the
+    ignored) and Janssen's model is degenerate (:mod:`granucol.mobilization.history.janssen`): the
     column is not held (it falls out, or slides at zero force), ``sigma_load = 0``,
     ``"held": false`` and ``"reason"`` say so; bounds are refused (exit 2).
     """
@@ -63,8 +63,8 @@ def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict
 
 
 def _free_bottom(c, column, bounds: bool) -> dict:
-    """Janssen's answer with a free bottom: not held, 0, and why (module granucol.history)."""
-    from granucol.history.janssen import janssen_history
+    """Janssen's answer with a free bottom: not held, 0, and why (granucol.mobilization.history)."""
+    from granucol.mobilization.history.janssen import janssen_history
 
     if bounds:
         raise InputError("bounds need the support model on the far end: history.bottom is "

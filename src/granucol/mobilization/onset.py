@@ -3,7 +3,7 @@
 A platen drives the loaded end; the column is mobilized when it moves as a rigid body, the
 far end as fast as the loaded end (velocity ratio >= :data:`RIGID_RATIO` over a probe
 increment). Used by :func:`granucol.mobilization.fem_mobilization` and by the push after a
-load history (:mod:`granucol.history.push`), both a :class:`PlatenRun`.
+load history (:mod:`granucol.mobilization.history.push`), both a :class:`PlatenRun`.
 
 :func:`bracket_sliding` grows the platen increments until the far end follows;
 :func:`locate_sliding` then narrows the bracket to ``tolerance`` (relative). A state

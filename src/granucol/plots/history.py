@@ -1,8 +1,9 @@
 """Figures of the mobilization after a load history (fill, preload, release, bottom, push).
 
-Every function takes the plain data of :func:`granucol.history.report.section_data` (or
-the parts named) and draws it; nothing is computed here beyond unit-free ratios for display.
-Stresses compression-positive (MPa), forces in N, depth z downwards (mm).
+Every function takes the plain data of
+:func:`granucol.report.sections.history_data.section_data` (or the parts named) and draws
+it; nothing is computed here beyond unit-free ratios for display. Stresses
+compression-positive (MPa), forces in N, depth z downwards (mm).
 """
 
 from __future__ import annotations

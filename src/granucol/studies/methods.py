@@ -53,7 +53,7 @@ def _fourier_bessel(case) -> dict[str, Any]:
 
 
 def _fem(case) -> dict[str, Any]:
-    """The FE mobilization; with a load history (granucol.history) a column that is not
+    """The FE mobilization; with a load history (granucol.mobilization.history) a column that is not
     held is a physical answer (``held = 0``, ``sigma_load = 0``), not a failed sample, and
     ``locked_in_wall_normal_force`` is the wall normal force left after the release (NaN
     when the case states no history)."""

@@ -1,9 +1,9 @@
 """The load-history section: the mobilization force after fill, preload, release and bottom.
 
 The support stress of the thesis's model (section 3.6.3) is replaced by a history a user can
-state (:mod:`granucol.history`): the FE column is preloaded from the top, released, then
-pushed with the support model or with its bottom taken away. All numbers come from
-:func:`granucol.history.report.section_data` in this run, on coarse meshes.
+state (:mod:`granucol.mobilization.history`): the FE column is preloaded from the top,
+released, then pushed with the support model or with its bottom taken away. All numbers come from
+:func:`granucol.report.sections.history_data.section_data` in this run, on coarse meshes.
 """
 
 from __future__ import annotations
@@ -161,8 +161,8 @@ def _comparison(n: dict, shown_release: float) -> tuple[list[list[str]], dict[st
 
 
 def history_section(case: Case, quick: bool = False) -> Section:
-    from granucol.history.report import section_data
     from granucol.plots import history as hplots
+    from granucol.report.sections.history_data import section_data
 
     mesh = QUICK_MESH if quick else REPORT_MESH
     preloads = QUICK_PRELOADS if quick else PRELOADS

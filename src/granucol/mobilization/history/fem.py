@@ -1,7 +1,7 @@
 """The finite-element load history of a column and the mobilization force after it.
 
 Stages, each a sequence of converged increments with the state carried across
-(:mod:`granucol.history.stages`), on the mesh, material and exact Coulomb wall of the
+(:mod:`granucol.mobilization.history.stages`), on the mesh, material and exact Coulomb wall of the
 mobilization test (thesis 6.3.2b):
 
 1. ``fill`` (``material.unit_weight > 0``): the weight switched on gradually, the column
@@ -18,7 +18,7 @@ mobilization test (thesis 6.3.2b):
    :func:`granucol.mobilization.fem_mobilization`.
 
 A ``free`` stage that stops is a physical answer (a column that falls out when its support
-is taken away) only where :func:`granucol.history.driver.limit_state` shows the wall's
+is taken away) only where :func:`granucol.mobilization.history.driver.limit_state` shows the wall's
 friction capacity used up at the load where it stopped (every wall node slipping): the
 result says the column is not held, in which stage, and ``sigma_load = 0``. A column with
 nothing in it and nothing on its far end slides at zero force: not held either
@@ -40,16 +40,16 @@ import time
 import numpy as np
 
 from granucol.errors import InputError
-from granucol.history.driver import HistoryRun, history_given, run_history
-from granucol.history.push import (
+from granucol.mobilization.history.driver import HistoryRun, history_given, run_history
+from granucol.mobilization.history.push import (
     Onset,
     onset_scale,
     push_to_onset,
     slides_at_once,
     stress_free_and_unheld,
 )
-from granucol.history.results import HistoryMobilization
-from granucol.history.stages import Increment
+from granucol.mobilization.history.results import HistoryMobilization
+from granucol.mobilization.history.stages import Increment
 
 __all__ = ["HistoryMobilization", "history_given", "history_mobilization", "run_history"]
 

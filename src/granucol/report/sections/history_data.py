@@ -28,6 +28,34 @@ def _run(case):
         return exc
 
 
+def _preload_rows(m, preloads, rel: float, failures: list) -> dict[str, list]:
+    """sigma_load with the support model and with a free bottom after each preload."""
+    model = m.material.model
+    rows: dict[str, list] = {k: [] for k in ("preload", "support", "free", "held_free",
+                                              "slides_free", "locked_in_wall_normal_force",
+                                              "plastic_strain")}
+    for p in preloads:
+        over = {"history.preload": p, "history.release": rel}
+        sup = _run(m.with_overrides({**over, "history.bottom": "support"}))
+        free = _run(m.with_overrides({**over, "history.bottom": "free"}))
+        for name, r in (("support", sup), ("free", free)):
+            if isinstance(r, Exception):
+                failures.append({"model": model, "preload": p, "bottom": name,
+                                 "message": str(r)})
+        rows["preload"].append(p)
+        rows["support"].append(math.nan if isinstance(sup, Exception) else sup.sigma_load)
+        rows["free"].append(math.nan if isinstance(free, Exception) else free.sigma_load)
+        rows["held_free"].append(None if isinstance(free, Exception) else free.held)
+        rows["slides_free"].append(not isinstance(free, Exception)
+                                   and free.slides_at_zero_force)
+        ok = sup if not isinstance(sup, Exception) else free
+        rows["locked_in_wall_normal_force"].append(
+            math.nan if isinstance(ok, Exception) else ok.locked_in_wall_normal_force)
+        rows["plastic_strain"].append(
+            math.nan if isinstance(ok, Exception) else ok.plastic_strain_after_release)
+    return rows
+
+
 def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float | None = None,
                  models=("elastic", "cap"), mesh: tuple[int, int] | None = (8, 16),
                  curve_preload: float = 0.05, K_unload: float | None = None) -> dict[str, Any]:
@@ -54,8 +82,8 @@ def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float 
     A run that does not converge is recorded as NaN with its message in ``failures``.
     """
     from granucol.cases import load_case
-    from granucol.history.janssen import janssen_history
     from granucol.mobilization import janssen_mobilization
+    from granucol.mobilization.history.janssen import janssen_history
 
     base = case if case is not None else load_case()
     if mesh is not None:
@@ -73,28 +101,7 @@ def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float 
         today_value = today.sigma_load if not isinstance(today, Exception) else math.nan
         out["support_model"][model] = {"sigma_load": today_value, "janssen": janssen,
                                        "ratio_to_janssen": today_value / janssen}
-        rows: dict[str, list] = {k: [] for k in ("preload", "support", "free", "held_free",
-                                                  "slides_free", "locked_in_wall_normal_force",
-                                                  "plastic_strain")}
-        for p in preloads:
-            over = {"history.preload": p, "history.release": rel}
-            sup = _run(m.with_overrides({**over, "history.bottom": "support"}))
-            free = _run(m.with_overrides({**over, "history.bottom": "free"}))
-            for name, r in (("support", sup), ("free", free)):
-                if isinstance(r, Exception):
-                    out["failures"].append({"model": model, "preload": p, "bottom": name,
-                                            "message": str(r)})
-            rows["preload"].append(p)
-            rows["support"].append(math.nan if isinstance(sup, Exception) else sup.sigma_load)
-            rows["free"].append(math.nan if isinstance(free, Exception) else free.sigma_load)
-            rows["held_free"].append(None if isinstance(free, Exception) else free.held)
-            rows["slides_free"].append(not isinstance(free, Exception)
-                                       and free.slides_at_zero_force)
-            ok = sup if not isinstance(sup, Exception) else free
-            rows["locked_in_wall_normal_force"].append(
-                math.nan if isinstance(ok, Exception) else ok.locked_in_wall_normal_force)
-            rows["plastic_strain"].append(
-                math.nan if isinstance(ok, Exception) else ok.plastic_strain_after_release)
+        rows = _preload_rows(m, preloads, rel, out["failures"])
         out["sigma_load_vs_preload"][model] = rows
         shown = m.with_overrides({"history.preload": curve_preload, "history.release": rel,
                                   "history.bottom": "support"})

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from granucol.history.push import PUSH_STAGE
-from granucol.history.stages import Increment, StageResult
+from granucol.mobilization.history.push import PUSH_STAGE
+from granucol.mobilization.history.stages import Increment, StageResult
 
 __all__ = ["HistoryMobilization"]
 
@@ -137,7 +137,7 @@ class HistoryMobilization:
                                "reason": ("slides at zero force" if self.slides_at_zero_force
                                           else "limit state"),
                                "solver": self.solver_message}
-        from granucol.history.janssen import janssen_history
+        from granucol.mobilization.history.janssen import janssen_history
 
         j = janssen_history(c)
         out["janssen_history"] = {k: v for k, v in j.to_dict().items()

@@ -1,9 +1,8 @@
 """The stages of a load history before the push: fill, preload, release and the far end.
 
 Each stage is a sequence of converged increments from the state of the stage before
-(:mod:`granucol.history.stages`); :func:`run_history` chains them on the mesh, material and
-exact Coulomb wall of the mobilization test (thesis 6.3.2b). What each stage does is told
-in :mod:`granucol.history.fem`.
+(:mod:`.stages`); :func:`run_history` chains them on the mesh, material and exact Coulomb
+wall of the mobilization test (thesis 6.3.2b). What each stage does is told in :mod:`.fem`.
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from granucol.errors import ConvergenceError
-from granucol.history.stages import (
+from granucol.mobilization.history.stages import (
     Increment,
     StageResult,
     StageSystem,
@@ -123,7 +122,7 @@ class HistoryRun:
 
 def run_history(case, contact: str = "exact",
                 on_step: Callable[[Increment], None] | None = None) -> HistoryRun:
-    """Fill, preload, release and the far-end stage of the case (:mod:`granucol.history.fem`)."""
+    """Fill, preload, release and the far-end stage of the case (:mod:`.fem`)."""
     from granucol.fem import WallContact
     from granucol.fem.problems import material_of, mesh_from_case
     from granucol.mobilization.fem_result import MOBILIZATION_MESH

@@ -47,7 +47,7 @@ the friction is proportional to :math:`\sigma_z`, which is zero at the free end,
 
 What holds a real (and a finite-element) column after the release is the radial stress
 locked in against the wall, :math:`\sigma_r \ne K\sigma_z` after unloading, which Janssen's
-:math:`\sigma_r = K\sigma_z` cannot represent; :mod:`granucol.history.fem` computes it.
+:math:`\sigma_r = K\sigma_z` cannot represent; :mod:`granucol.mobilization.history.fem` computes it.
 """
 
 from __future__ import annotations

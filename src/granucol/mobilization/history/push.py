@@ -12,8 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from granucol.history.driver import HistoryRun, detached
-from granucol.history.stages import Increment, record, stage_start
+from granucol.mobilization.history.driver import HistoryRun, detached
+from granucol.mobilization.history.stages import Increment, record, stage_start
 from granucol.mobilization.janssen import janssen_estimate
 from granucol.mobilization.onset import PlatenRun, bracket_sliding, locate_sliding
 
@@ -103,8 +103,8 @@ def slides_at_once(run: HistoryRun, rough_platen: bool) -> Onset:
 
 
 def stress_free_and_unheld(case, run: HistoryRun) -> bool:
-    """Detached (:func:`~granucol.history.driver.detached`) with nothing on the far end: it
-    slides at zero force."""
+    """Detached (:func:`~granucol.mobilization.history.driver.detached`) with nothing on the
+    far end: it slides at zero force."""
     far = run.bottom_after if case.loading.direction == "down" else run.top_after
     loaded = run.top_after if case.loading.direction == "down" else 0.0
     return not far and detached(run, loaded)
