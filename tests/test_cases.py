@@ -180,10 +180,10 @@ def test_every_choice_comes_from_one_list_and_docs_name_each():
     from typing import get_args
 
     from granucol import choices
-    from granucol.cases import Janssen, Material
+    from granucol.cases import Janssen, MaterialSection
 
-    assert get_args(Material.model_fields["model"].annotation) == choices.MATERIAL_MODELS
-    assert get_args(Material.model_fields["dp_matching"].annotation) == choices.DP_MATCHINGS
+    assert get_args(MaterialSection.model_fields["model"].annotation) == choices.MATERIAL_MODELS
+    assert get_args(MaterialSection.model_fields["dp_matching"].annotation) == choices.DP_MATCHINGS
     docs = (Path(__file__).resolve().parents[1] / "docs" / "cases.md").read_text()
     for name in (*choices.MATERIAL_MODELS, *choices.DP_MATCHINGS, *choices.K_RULES):
         assert f"`{name}`" in docs, name

@@ -115,7 +115,7 @@ class Cap(_Section):
     X0: Annotated[Stress, Field(ge=0, description="compression-positive cap position")] = 0.0
 
 
-class Material(_Section):
+class MaterialSection(_Section):
     """Granular material. ``E`` in MPa, ``unit_weight`` in N/mm^3, ``phi`` in degrees."""
 
     model: MaterialModel = "cap"
@@ -303,7 +303,7 @@ class Case(_Section):
     name: str = "unnamed"
     description: str = ""
     column: Column
-    material: Material
+    material: MaterialSection
     wall: Wall
     loading: Loading = Loading()
     janssen: Janssen = Janssen()
