@@ -66,7 +66,9 @@ def bench(model: str, n: int, repeat: int = 5, numba: bool = False) -> None:
         state[:, mat.state_index("X")] = cap_state[:, 1]
     de = rng.normal(size=(n, 4)) * rng.choice([1e-5, 1e-3, 1e-2], size=(n, 1))
     _path(numba)
-    label = f"{model} ({'numba' if numba else 'python'})"
+    # elastic and cap-thesis are numpy code of their own; the others' loops run as Python
+    plain = "python" if model in ("drucker-prager", "cap") else "numpy"
+    label = f"{model} ({'numba' if numba else plain})"
     if numba:
         t0 = time.perf_counter()
         mat.update(stress[:1], state[:1], de[:1])

@@ -309,6 +309,28 @@ def test_the_plain_run_imports_no_numba():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_a_fresh_process_loads_the_compiled_loops_from_the_cache(cap):
+    """The twins are compiled with ``cache=True``: once this process has compiled (or
+    loaded) them, a new one finds the machine code of its update loop in numba's cache."""
+    rng = np.random.default_rng(1)
+    stress, state = random_admissible(cap, rng, 4)
+    update(cap, "numba", stress, state, random_increments(rng, 4))
+    code = (
+        "import numpy as np\n"
+        "from granucol.cases import load_case\n"
+        "from granucol.constitutive import from_case, plasticity\n"
+        "mat = from_case(load_case('alumina-pmma'), 'cap')\n"
+        "z = np.zeros((4, 4)); state = mat.initial_state(4); state[:, 1] = 0.2\n"
+        "mat.update(z, state, np.full((4, 4), -1e-3))\n"
+        "stats = plasticity.kernel_module().cap_update.stats\n"
+        "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                          text=True)  # fmt: skip
+    hits, misses = map(int, done.stdout.split())
+    assert hits >= 1 and misses == 0, done.stdout
+
+
 def test_importing_the_cli_does_not_import_numba():
     code = (
         "import sys, granucol.cli, granucol.constitutive; "

@@ -225,7 +225,7 @@ def check_arrays(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validate shapes and return float64 2-D copies (inputs are never modified);
     ``copy=False``: C-contiguous float64 views where the inputs are already, for a caller
-    that only reads them (the compiled kernels)."""
+    that only reads them (the update loops)."""
     if copy:
         stress = np.array(stress, dtype=np.float64, ndmin=2)
         dstrain = np.array(dstrain, dtype=np.float64, ndmin=2)

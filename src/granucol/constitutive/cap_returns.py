@@ -99,7 +99,7 @@ def _cap_tangent_data(xi_tr, t_tr, X_n, dX, dkappa, kp, d, t, gam, den, rho, dr,
     xi = xi_tr - 3.0 * K * dkappa
     X = X_n + dX
     R2 = R * R
-    # four reciprocals for the ten quotients of the reference (equal to round-off)
+    # four reciprocals for the ten quotients of the Jacobian
     i_rs = 1.0 / (rho if rho > 0 else 1.0)
     i_ds = 1.0 / (d if d > 0 else 1.0)
     i_den = 1.0 / den
