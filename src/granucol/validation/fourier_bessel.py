@@ -147,8 +147,8 @@ def _profile_errors(
         ),
         "wall_tau_max_rel": _max_rel(tau_fe, tau_fb, tau_scale),
         "wall_tau_l2_rel": float(np.linalg.norm(tau_fe - tau_fb)
-                                 / max(float(np.linalg.norm(tau_fb)),
-                                       tau_scale * np.sqrt(max(tau_fb.size, 1)))),
+                                 / (float(np.linalg.norm(tau_fb))
+                                    or s0 * np.sqrt(max(tau_fb.size, 1)))),
         "wall_sigma_r_max_rel": _max_rel(
             sr_fe, sr_fb, float(np.max(np.abs(wall["sigma_r_exact"])))
         ),
