@@ -191,7 +191,7 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                                       on_block=_Bar(bar, "DEM Janssen"),
                                       snapshot=lambda i, x, d: snapshots.append((i, x, d)),
                                       packing=packing, on_packing=store.save_packing)
-        payload = dem.janssen_payload(result)
+        payload = result.to_dict()
         payload["resumed"] = list(store.resumed)
         if outputs.enabled:
             _write_packing(outputs, result.packing)
@@ -275,7 +275,8 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                 slow = dem.mobilize_case(run, threads=threads, speed=result.speed / 2,
                                          on_block=_Bar(bar, "DEM mobilize (half speed)"),
                                          packing=result.packing)
-        payload = dem.mobilize_payload(result, reduction)
+        result.reduction = reduction
+        payload = result.to_dict()
         payload["resumed"] = list(store.resumed)
         if slow is not None:
             payload.update(dem.speed_check(result, slow))

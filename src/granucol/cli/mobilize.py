@@ -140,7 +140,7 @@ def mobilize_command(
         results: dict = {}
         if method in ("janssen", "both"):
             with option_names(RANGE_FLAGS):  # the library names its parameters
-                results["janssen"] = mobilization.janssen_mobilization(c, **ranges)
+                results["janssen"] = mobilization.janssen_mobilization(c, **ranges).to_dict()
         if method == "fourier-bessel":
             results["fourier-bessel"] = mobilization.fourier_bessel_mobilization(c)
         fem_result = None
@@ -319,7 +319,7 @@ def _finish_mobilize_study(c, method, grid, result, data, folder, as_json) -> No
     for s in samples:
         try:
             janssen_rows.append(
-                mobilization.janssen_mobilization(c.with_overrides(s.overrides))["sigma_load"])
+                mobilization.janssen_mobilization(c.with_overrides(s.overrides)).sigma_load)
         except InputError:  # e.g. an overflowing exponent: no Janssen value for this sample
             janssen_rows.append(math.nan)
     # compute everything first; the files are written at the end, each atomically

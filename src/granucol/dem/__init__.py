@@ -2,9 +2,11 @@
 
 ``fill`` pours a packing, ``janssen`` runs the classic Janssen test and fits
 mu K, ``mobilize`` pushes the column from the bottom (thesis Fig 4.14) or the top. Every entry
-point takes a validated :class:`granucol.cases.Case` and returns plain
-results; :func:`dem_mobilization` is the one function a study calls (a
-dict of scalars per packing seed). LAMMPS is optional (``granucol[dem]``):
+point takes a validated :class:`granucol.cases.Case`; :func:`janssen_case` and
+:func:`mobilize_case` return typed results (:class:`JanssenTest`, :class:`MobilizeTest`,
+:mod:`granucol.results`) whose ``to_dict()`` is the command's JSON;
+:func:`dem_mobilization` is the one function a study calls (a dict of scalars per
+packing seed). LAMMPS is optional (``granucol[dem]``):
 without it every entry point raises :class:`LammpsMissing`, an
 :class:`~granucol.errors.InputError` whose message is the install line.
 """
@@ -15,16 +17,30 @@ import math
 import time
 from collections.abc import Callable
 
-from granucol import janssen as janssen_closed_form
 from granucol.dem.column import Packing, Sample
 from granucol.dem.engine import INSTALL_HINT, LammpsMissing, available, load_lammps
 from granucol.dem.params import DemParameters, parameters, test_top_stress
 
-__all__ = ["INSTALL_HINT", "LammpsMissing", "Packing", "Sample", "available", "dem_mobilization",
-           "fill_case", "janssen_case", "janssen_payload", "mobilize_case", "mobilize_payload",
-           "parameters", "reduced_case", "speed_check", "DEM_OUTPUT_UNITS"]
+__all__ = ["INSTALL_HINT", "JanssenTest", "LammpsMissing", "MobilizeTest", "Packing", "Sample",
+           "available", "dem_mobilization", "fill_case", "janssen_case", "janssen_payload",
+           "mobilize_case", "mobilize_payload", "parameters", "reduced_case", "speed_check",
+           "DEM_OUTPUT_UNITS"]
 
 Callback = Callable[[Sample], None] | None
+
+#: the result classes, imported on first use (their modules import scipy)
+_LAZY = {"JanssenTest": "granucol.dem.janssen_test", "MobilizeTest": "granucol.dem.mobilize_test"}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
 
 
 def fill_case(case, mode: str = "janssen", threads: int = 1, on_block: Callback = None
@@ -75,39 +91,13 @@ def janssen_case(case, stages: int = 8, threads: int = 1, on_block: Callback = N
     start = time.perf_counter()
     result = janssen_test(p, packing, stages=stages, threads=threads, on_block=on_block,
                           snapshot=snapshot)
-    result.seconds = time.perf_counter() - start  # type: ignore[attr-defined]
+    result.seconds = time.perf_counter() - start
     return result
 
 
 def janssen_payload(result) -> dict:
-    p = result.params
-    engine, static = result.balance_errors()
-    assumed = p.mu_K_assumed
-    return {
-        "particles": result.packing.particles,
-        "janssen_length": result.janssen_length,
-        "mu_K": result.mu_K,
-        "mu_K_ci": list(result.mu_K_ci),
-        "curve": {"height": [s.height for s in result.stages],
-                  "mass": [s.weight / 9.80665 * 1e3 for s in result.stages],
-                  "apparent_mass": [s.bottom_force / 9.80665 * 1e3 for s in result.stages],
-                  "wall_force": [s.wall_force for s in result.stages],
-                  "particles": [s.particles for s in result.stages]},
-        "closed_form": {"mu_K_assumed": assumed, "K": p.K, "mu": p.wall_friction,
-                        "janssen_length_assumed": p.radius / (2 * assumed) if assumed > 0
-                        else math.inf,
-                        "apparent_mass_assumed": [
-                            float(janssen_closed_form.sigma_z(s.height, 0.0, s.weight / (
-                                p.area * s.height), p.K, p.wall_friction, p.radius)) * p.area
-                            / 9.80665 * 1e3 for s in result.stages]},
-        "unit_weight_used": p.unit_weight, "unit_weight_source": p.unit_weight_source,
-        "max_overlap": result.max_overlap, "force_balance_error": engine,
-        "static_balance_error": static, "wall_speed": result.wall_speed,
-        "stiffness": p.stiffness, "timestep": result.timestep, "steps": result.steps,
-        "seed": p.seed,
-        "units": {"janssen_length": "mm", "height": "mm", "mass": "g", "wall_force": "N",
-                  "wall_speed": "mm/s", "unit_weight_used": "N/mm^3", "stiffness": "N/mm"},
-    }
+    """The JSON of ``dem janssen`` (``result.to_dict()``, :class:`JanssenTest`)."""
+    return result.to_dict()
 
 
 def reduced_case(case):
@@ -159,43 +149,16 @@ def mobilize_case(case, threads: int = 1, speed: float | None = None, inertial: 
                            top_stress=test_top_stress(case), support=support,
                            preload=h.preload, release=h.release, speed=speed,
                            inertial=inertial, threads=threads, on_block=on_block)
-    result.seconds = time.perf_counter() - start  # type: ignore[attr-defined]
+    result.seconds = time.perf_counter() - start
     return result
 
 
 def mobilize_payload(result, reduced: dict | None = None) -> dict:
-    p = result.params
-    engine, static = result.balance_errors()
-    low, high = result.band
-    far = "top_weight" if result.direction == "up" else "bottom_support"
-    return {
-        "particles": result.packing.particles,
-        "force": result.force,
-        "sigma_load": result.sigma_load,
-        "curve": {"displacement": result.displacement.tolist(),
-                  "force": result.piston.tolist(), "wall_friction": result.wall.tolist(),
-                  "far_end_force": result.top.tolist(), "slip": result.slip.tolist()},
-        "inertial_number": result.inertial_number(),
-        "max_overlap": result.max_overlap,
-        "direction": result.direction, "held": result.held,
-        "reduced": reduced is not None, "reduction": reduced,
-        "unit_weight_used": p.unit_weight, "unit_weight_source": p.unit_weight_source,
-        "stick_slip_band": [low, high],
-        "force_max": float(result.piston.max()) if len(result.piston) else 0.0,
-        "sliding": result.onset is not None,
-        "weight": result.weight, "far_end": far, "far_end_force_constant": result.top_force,
-        "top_force": result.top_force if result.direction == "up" else 0.0,
-        "support_force": result.top_force if result.direction == "down" else 0.0,
-        "speed": result.speed,
-        "force_balance_error": engine, "static_balance_error": static,
-        "history": result.history, "height": result.packing.height,
-        "radius": p.radius, "diameter": p.diameter,
-        "stiffness": p.stiffness, "timestep": result.timestep, "steps": result.steps,
-        "seed": p.seed,
-        "units": {"force": "N", "sigma_load": "MPa", "displacement": "mm", "speed": "mm/s",
-                  "max_overlap": "fraction of the mean diameter", "height": "mm",
-                  "radius": "mm", "diameter": "mm", "stiffness": "N/mm", "timestep": "s"},
-    }
+    """The JSON of ``dem mobilize`` for ``result`` run on a case reduced as ``reduced`` says
+    (:func:`reduced_case`): ``result.to_dict()`` with ``reduction = reduced``."""
+    import dataclasses
+
+    return dataclasses.replace(result, reduction=reduced).to_dict()
 
 
 def speed_check(result, slow) -> dict:
@@ -221,7 +184,8 @@ def dem_mobilization(case) -> dict[str, float]:
     its own LAMMPS instance, so a Dask worker process runs one at a time."""
     run, reduction = reduced_case(case)
     result = mobilize_case(run)
-    payload = mobilize_payload(result, reduction)
+    result.reduction = reduction
+    payload = result.to_dict()
     keys = ("particles", "force", "sigma_load", "inertial_number", "max_overlap", "force_max",
             "weight", "height", "static_balance_error")
     out = {k: float(payload[k]) for k in keys}

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy import optimize, stats
 
+from granucol import janssen as janssen_closed_form
 from granucol.dem.column import Column, Packing, Sample
 from granucol.dem.packing import packing_fraction
 from granucol.dem.params import DemParameters
+from granucol.results import Result
 
 
 @dataclass
@@ -41,7 +44,9 @@ class JanssenStage:
 
 
 @dataclass
-class JanssenTest:
+class JanssenTest(Result):
+    """The Janssen test on grains; ``to_dict()`` is the JSON of ``granucol dem janssen``."""
+
     params: DemParameters
     packing: Packing
     stages: list[JanssenStage]
@@ -51,6 +56,7 @@ class JanssenTest:
     steps: int
     timestep: float
     snapshots: list = field(default_factory=list)
+    seconds: float = math.nan  # wall time of the test (the fill not included)
 
     @property
     def janssen_length(self) -> float:
@@ -81,6 +87,38 @@ class JanssenTest:
         static = max(abs(st.bottom_force + st.wall_force - st.weight) / st.weight
                      for st in self.stages)
         return engine, static
+
+    def to_dict(self) -> dict[str, Any]:
+        p = self.params
+        engine, static = self.balance_errors()
+        assumed = p.mu_K_assumed
+        return {
+            "particles": self.packing.particles,
+            "janssen_length": self.janssen_length,
+            "mu_K": self.mu_K,
+            "mu_K_ci": list(self.mu_K_ci),
+            "curve": {"height": [s.height for s in self.stages],
+                      "mass": [s.weight / 9.80665 * 1e3 for s in self.stages],
+                      "apparent_mass": [s.bottom_force / 9.80665 * 1e3 for s in self.stages],
+                      "wall_force": [s.wall_force for s in self.stages],
+                      "particles": [s.particles for s in self.stages]},
+            "closed_form": {
+                "mu_K_assumed": assumed, "K": p.K, "mu": p.wall_friction,
+                "janssen_length_assumed": p.radius / (2 * assumed) if assumed > 0
+                else math.inf,
+                "apparent_mass_assumed": [
+                    float(janssen_closed_form.sigma_z(s.height, 0.0, s.weight / (
+                        p.area * s.height), p.K, p.wall_friction, p.radius)) * p.area
+                    / 9.80665 * 1e3 for s in self.stages]},
+            "unit_weight_used": p.unit_weight, "unit_weight_source": p.unit_weight_source,
+            "max_overlap": self.max_overlap, "force_balance_error": engine,
+            "static_balance_error": static, "wall_speed": self.wall_speed,
+            "stiffness": p.stiffness, "timestep": self.timestep, "steps": self.steps,
+            "seed": p.seed,
+            "units": {"janssen_length": "mm", "height": "mm", "mass": "g", "wall_force": "N",
+                      "wall_speed": "mm/s", "unit_weight_used": "N/mm^3",
+                      "stiffness": "N/mm"},
+        }
 
 
 def ratio_model(h: np.ndarray, a: float) -> np.ndarray:

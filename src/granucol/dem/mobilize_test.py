@@ -32,18 +32,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from granucol.dem.column import Column, Packing, Sample
 from granucol.dem.params import DemParameters
+from granucol.results import Result
 
 KEEP_PACE = 0.8
 STICK_SLIP = 0.005  # of d
 
 
 @dataclass
-class MobilizeTest:
+class MobilizeTest(Result):
+    """The push on grains; ``to_dict()`` is the JSON of ``granucol dem mobilize`` (without
+    ``resumed`` and the half-speed check, which belong to the command)."""
+
     params: DemParameters
     packing: Packing
     speed: float  # mm/s
@@ -60,6 +65,9 @@ class MobilizeTest:
     history: list[dict] = field(default_factory=list)
     direction: str = "up"
     held: bool = True  # False: the column slid out when its bottom was taken away
+    seconds: float = math.nan  # wall time of the push (the fill not included)
+    #: what was scaled down to run this column (granucol.dem.reduced_case), None: nothing
+    reduction: dict[str, Any] | None = None
 
     @property
     def force(self) -> float:
@@ -114,6 +122,41 @@ class MobilizeTest:
                       for s, sc in zip(self.samples, scale, strict=True)), default=0.0)
         static = np.abs(self.static_residual()) / scale
         return float(engine), float(static.max(initial=0.0))
+
+    def to_dict(self) -> dict[str, Any]:
+        p = self.params
+        engine, static = self.balance_errors()
+        low, high = self.band
+        far = "top_weight" if self.direction == "up" else "bottom_support"
+        return {
+            "particles": self.packing.particles,
+            "force": self.force,
+            "sigma_load": self.sigma_load,
+            "curve": {"displacement": self.displacement.tolist(),
+                      "force": self.piston.tolist(), "wall_friction": self.wall.tolist(),
+                      "far_end_force": self.top.tolist(), "slip": self.slip.tolist()},
+            "inertial_number": self.inertial_number(),
+            "max_overlap": self.max_overlap,
+            "direction": self.direction, "held": self.held,
+            "reduced": self.reduction is not None, "reduction": self.reduction,
+            "unit_weight_used": p.unit_weight, "unit_weight_source": p.unit_weight_source,
+            "stick_slip_band": [low, high],
+            "force_max": float(self.piston.max()) if len(self.piston) else 0.0,
+            "sliding": self.onset is not None,
+            "weight": self.weight, "far_end": far, "far_end_force_constant": self.top_force,
+            "top_force": self.top_force if self.direction == "up" else 0.0,
+            "support_force": self.top_force if self.direction == "down" else 0.0,
+            "speed": self.speed,
+            "force_balance_error": engine, "static_balance_error": static,
+            "history": self.history, "height": self.packing.height,
+            "radius": p.radius, "diameter": p.diameter,
+            "stiffness": p.stiffness, "timestep": self.timestep, "steps": self.steps,
+            "seed": p.seed,
+            "units": {"force": "N", "sigma_load": "MPa", "displacement": "mm",
+                      "speed": "mm/s", "max_overlap": "fraction of the mean diameter",
+                      "height": "mm", "radius": "mm", "diameter": "mm", "stiffness": "N/mm",
+                      "timestep": "s"},
+        }
 
 
 def sliding_onset(displacement: np.ndarray, slip: np.ndarray, tolerance: float,

@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from granucol.results import Result
+
 __all__ = ["MOBILIZATION_MESH", "RIGID_RATIO", "FemMobilization", "FemStep"]
 
 MOBILIZATION_MESH = (75, 25)  # thesis 6.3.2b: 75 radial x 25 axial CAX4
@@ -32,8 +34,12 @@ class FemStep:
 
 
 @dataclass
-class FemMobilization:
-    """Result of :func:`fem_mobilization` (compression-positive; MPa, N, mm)."""
+class FemMobilization(Result):
+    """Result of :func:`fem_mobilization` (compression-positive; MPa, N, mm).
+
+    ``to_dict()`` is the JSON of ``granucol mobilize --method fem`` (:mod:`granucol.results`);
+    ``result["sigma_load"]`` reads it as Janssen's result reads.
+    """
 
     control: str
     direction: str

@@ -7,41 +7,78 @@ this module puts it in the terms of a :class:`granucol.cases.Case`.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from granucol import janssen
 from granucol.errors import InputError
+from granucol.results import Result
 
-__all__ = ["janssen_curves", "janssen_estimate", "janssen_mobilization"]
+__all__ = ["JanssenMobilization", "janssen_curves", "janssen_estimate",
+           "janssen_mobilization"]
 
 
-def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict:
-    """Janssen mobilization of a case as a JSON-ready dict (MPa, N, mm), optional bounds.
+UNITS = {"stress": "MPa", "force": "N", "length": "mm"}
+
+
+@dataclass
+class JanssenMobilization(Result):
+    """Janssen's mobilization of a case (compression-positive; MPa, N, mm).
+
+    ``bounds`` (with a range of mu, K or phi) holds the least and greatest sigma_load and
+    force and where they are reached; a free bottom (``bottom = "free"``) has ``held``,
+    ``slides_at_zero_force`` and ``reason`` in its ``to_dict()``, a supported one not.
+    """
+
+    sigma_load: float
+    force: float
+    support: float
+    length: float
+    direction: str
+    K: float
+    mu: float
+    radius: float
+    unit_weight: float
+    bounds: dict[str, Any] | None = None
+    bottom: str = "support"  # history.bottom: "free" carries nothing on the far end
+    held: bool = True
+    slides_at_zero_force: bool = False
+    reason: str = ""  # why a free-bottom column is not held
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "method": "janssen", "sigma_load": self.sigma_load, "force": self.force,
+            "support": self.support, "length": self.length, "direction": self.direction,
+            "K": self.K, "mu": self.mu, "radius": self.radius, "unit_weight": self.unit_weight,
+        }
+        if self.bottom == "free":
+            out.update(held=self.held, slides_at_zero_force=self.slides_at_zero_force,
+                       bottom=self.bottom, reason=self.reason)
+        out["units"] = dict(UNITS)
+        if self.bounds is not None:
+            out["bounds"] = dict(self.bounds)
+        return out
+
+
+def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> JanssenMobilization:
+    """Janssen mobilization of a case (MPa, N, mm), optional bounds of sigma_load and force.
 
     With ``history.bottom = "free"`` the far end carries nothing (``loading.support`` is
     ignored) and Janssen's model is degenerate (:mod:`granucol.mobilization.history.janssen`): the
     column is not held (it falls out, or slides at zero force), ``sigma_load = 0``,
-    ``"held": false`` and ``"reason"`` say so; bounds are refused (exit 2).
+    ``held`` False and ``reason`` say so; bounds are refused (exit 2).
     """
     column = janssen.column_from_case(c)
     length = c.column.length
     if c.history.bottom == "free":
         return _free_bottom(c, column, bounds=bool(mu_range or k_range or phi_range))
     sigma_load = column.mobilization_stress(c.loading.support, length, c.loading.direction)
-    result = {
-        "method": "janssen",
-        "sigma_load": sigma_load,
-        "force": sigma_load * column.area,
-        "support": c.loading.support,
-        "length": length,
-        "direction": c.loading.direction,
-        "K": column.K,
-        "mu": c.wall.mu,
-        "radius": c.column.radius,
-        "unit_weight": c.material.unit_weight,
-        "units": {"stress": "MPa", "force": "N", "length": "mm"},
-    }
+    result = JanssenMobilization(
+        sigma_load=sigma_load, force=sigma_load * column.area, support=c.loading.support,
+        length=length, direction=c.loading.direction, K=column.K, mu=c.wall.mu,
+        radius=c.column.radius, unit_weight=c.material.unit_weight)
     if mu_range or k_range or phi_range:
         if phi_range and not isinstance(c.janssen.K, str):
             raise InputError("a phi range needs a phi-based K rule in janssen.K",
@@ -54,7 +91,7 @@ def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict
             K_rule=c.janssen.K if isinstance(c.janssen.K, str) else None,
             nu=c.material.nu, direction=c.loading.direction,
         )
-        result["bounds"] = {
+        result.bounds = {
             "sigma_load_min": bounds.min, "sigma_load_max": bounds.max,
             "force_min": bounds.min * column.area, "force_max": bounds.max * column.area,
             "at_min": bounds.at_min, "at_max": bounds.at_max,
@@ -62,7 +99,7 @@ def janssen_mobilization(c, mu_range=None, k_range=None, phi_range=None) -> dict
     return result
 
 
-def _free_bottom(c, column, bounds: bool) -> dict:
+def _free_bottom(c, column, bounds: bool) -> JanssenMobilization:
     """Janssen's answer with a free bottom: not held, 0, and why (granucol.mobilization.history)."""
     from granucol.mobilization.history.janssen import janssen_history
 
@@ -70,14 +107,11 @@ def _free_bottom(c, column, bounds: bool) -> dict:
         raise InputError("bounds need the support model on the far end: history.bottom is "
                          "'free'", field="history.bottom")
     j = janssen_history(c)
-    return {
-        "method": "janssen", "sigma_load": j.sigma_load, "force": j.sigma_load * column.area,
-        "support": 0.0, "length": c.column.length, "direction": c.loading.direction,
-        "K": column.K, "mu": c.wall.mu, "radius": c.column.radius,
-        "unit_weight": c.material.unit_weight, "held": j.held,
-        "slides_at_zero_force": j.slides_at_zero_force, "bottom": "free", "reason": j.note,
-        "units": {"stress": "MPa", "force": "N", "length": "mm"},
-    }
+    return JanssenMobilization(
+        sigma_load=j.sigma_load, force=j.sigma_load * column.area, support=0.0,
+        length=c.column.length, direction=c.loading.direction, K=column.K, mu=c.wall.mu,
+        radius=c.column.radius, unit_weight=c.material.unit_weight, bottom="free",
+        held=j.held, slides_at_zero_force=j.slides_at_zero_force, reason=j.note)
 
 
 def janssen_curves(case, supports=None, lengths=None):

@@ -43,7 +43,7 @@ class StudyMethod:
 def _janssen(case) -> dict[str, Any]:
     from granucol.mobilization import janssen_mobilization
 
-    return janssen_mobilization(case)
+    return janssen_mobilization(case).to_dict()
 
 
 def _fourier_bessel(case) -> dict[str, Any]:

@@ -58,6 +58,8 @@ from typing import Any
 
 import numpy as np
 
+from granucol.results import Result
+
 __all__ = ["JanssenHistory", "janssen_history", "loading_profile", "reversal_depth",
            "residual_profile", "unloading_profile"]
 
@@ -124,8 +126,12 @@ def _upper(z: np.ndarray, z_star: float, length: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class JanssenHistory:
-    """The Janssen counterpart of a history (MPa, N, mm; compression-positive)."""
+class JanssenHistory(Result):
+    """The Janssen counterpart of a history (MPa, N, mm; compression-positive).
+
+    ``to_dict()`` keeps the profiles as numpy arrays (the CLI's JSON of a history holds the
+    scalars, ``janssen_history``).
+    """
 
     z: np.ndarray
     sigma_loaded: np.ndarray  # sigma_z at the end of the preload

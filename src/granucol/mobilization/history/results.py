@@ -9,13 +9,18 @@ import numpy as np
 
 from granucol.mobilization.history.push import PUSH_STAGE
 from granucol.mobilization.history.stages import Increment, StageResult
+from granucol.results import Result
 
 __all__ = ["HistoryMobilization"]
 
 
 @dataclass
-class HistoryMobilization:
-    """The mobilization after a load history (compression-positive; MPa, N, mm)."""
+class HistoryMobilization(Result):
+    """The mobilization after a load history (compression-positive; MPa, N, mm).
+
+    ``to_dict()`` is the JSON of ``granucol mobilize --method fem`` with a history: the
+    push's keys (:class:`~granucol.mobilization.FemMobilization`) and the history's.
+    """
 
     case: Any
     stages: list[StageResult]

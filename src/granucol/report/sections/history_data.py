@@ -94,7 +94,7 @@ def section_data(case=None, preloads=(0.0125, 0.025, 0.05, 0.1), release: float 
                            "sigma_load_vs_preload": {}, "support_model": {},
                            "residual_wall": {}, "curves": {}, "failures": [],
                            "measured_gap": (3.0, 5.0)}
-    janssen = janssen_mobilization(base)["sigma_load"]
+    janssen = janssen_mobilization(base).sigma_load
     for model in models:
         m = base.with_overrides({"material.model": model})
         today = _run(m.with_overrides({"history.preload": 0.0, "history.bottom": "support"}))

@@ -40,6 +40,6 @@ def janssen_section(case: Case, quick: bool = False) -> Section:
         for s, v in zip(supports, vs_s, strict=True):
             sec.rows.append(Row("Fig 6.18", f"Janssen sigma_load, support {s:g} MPa",
                                 thesis[float(s)], fmt(v)))
-    sec.text += (f" Mobilization of this case: sigma_load = {fmt(result['sigma_load'])} MPa, "
-                 f"F = {fmt(result['force'])} N.")
+    sec.text += (f" Mobilization of this case: sigma_load = {fmt(result.sigma_load)} MPa, "
+                 f"F = {fmt(result.force)} N.")
     return sec

@@ -17,7 +17,7 @@ def mobilization_section(case: Case, quick: bool = False) -> Section:
                for s in supports}
     ref = results[0.010]
     janssen_values = {s: mobilization.janssen_mobilization(
-        c.with_overrides({"loading.support": s}))["sigma_load"] for s in supports}
+        c.with_overrides({"loading.support": s})).sigma_load for s in supports}
     sec = Section(
         "Mobilization force by FEM (section 6.3, Figs 6.16-6.21, 4.16)",
         f"Material '{ref.material}', mesh {ref.mesh[0]} x {ref.mesh[1]}, rigid platen driven by "
