@@ -142,7 +142,7 @@ def mobilize_command(
             with option_names(RANGE_FLAGS):  # the library names its parameters
                 results["janssen"] = mobilization.janssen_mobilization(c, **ranges).to_dict()
         if method == "fourier-bessel":
-            results["fourier-bessel"] = mobilization.fourier_bessel_mobilization(c)
+            results["fourier-bessel"] = mobilization.fourier_bessel_mobilization(c).to_dict()
         fem_result = None
         if method in ("fem", "both"):
             fem_result = run_fem(c, control, contact, tolerance, as_json)

@@ -180,9 +180,9 @@ class Stages:
                 top=np.array(r["top"], float), slip=np.array(r["slip"], float),
                 samples=[Sample(**s) for s in r["samples"]], onset=r["onset"],
                 steps=r["steps"], timestep=r["timestep"], history=r["history"],
-                direction=r["direction"], held=r["held"])
+                direction=r["direction"], held=r["held"],
+                seconds=float(r.get("seconds") or math.nan))
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise InputError(f"unreadable stored push {path} ({exc})", field="resume") from None
-        result.seconds = r.get("seconds")  # type: ignore[attr-defined]
         self.resumed.append(name)
         return result

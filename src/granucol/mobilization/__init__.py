@@ -18,8 +18,16 @@ from granucol.mobilization.fem_result import (
     FemMobilization,
     FemStep,
 )
-from granucol.mobilization.fourier_bessel import fourier_bessel_mobilization
-from granucol.mobilization.janssen import janssen_curves, janssen_estimate, janssen_mobilization
+from granucol.mobilization.fourier_bessel import (
+    FourierBesselMobilization,
+    fourier_bessel_mobilization,
+)
+from granucol.mobilization.janssen import (
+    JanssenMobilization,
+    janssen_curves,
+    janssen_estimate,
+    janssen_mobilization,
+)
 from granucol.mobilization.measurements import (
     MEASUREMENT_COLUMNS,
     Measurements,
@@ -30,7 +38,7 @@ from granucol.mobilization.measurements import (
 )
 
 __all__ = ["MEASUREMENT_COLUMNS", "MOBILIZATION_MESH", "RIGID_RATIO", "FemMobilization",
-           "FemStep", "MobilizationFit", "MobilizationRun", "Measurements", "fem_mobilization",
-           "fit_measurements", "fourier_bessel_mobilization", "janssen_curves",
-           "janssen_estimate", "janssen_mobilization", "read_measurements",
-           "synthetic_measurements"]
+           "FemStep", "FourierBesselMobilization", "JanssenMobilization", "Measurements",
+           "MobilizationFit", "MobilizationRun", "fem_mobilization", "fit_measurements",
+           "fourier_bessel_mobilization", "janssen_curves", "janssen_estimate",
+           "janssen_mobilization", "read_measurements", "synthetic_measurements"]

@@ -2,12 +2,39 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
 from granucol import janssen
+from granucol.results import Result
 
-__all__ = ["fourier_bessel_mobilization"]
+__all__ = ["FourierBesselMobilization", "fourier_bessel_mobilization"]
 
 
-def fourier_bessel_mobilization(case) -> dict:
+@dataclass
+class FourierBesselMobilization(Result):
+    """The mobilization stress with the K(z) of the Fourier-Bessel improvement (MPa, N, mm)."""
+
+    sigma_load: float
+    force: float
+    support: float
+    length: float
+    direction: str
+    z: np.ndarray  # depths of the K(z) profile
+    K: np.ndarray  # K(z) there
+    iterations: int
+    sampling_length: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"method": "fourier-bessel", "sigma_load": self.sigma_load, "force": self.force,
+                "support": self.support, "length": self.length, "direction": self.direction,
+                "K_z": {"z": self.z, "K": self.K}, "iterations": self.iterations,
+                "sampling_length": self.sampling_length}
+
+
+def fourier_bessel_mobilization(case) -> FourierBesselMobilization:
     """Mobilization with the depth-dependent K(z) of the Fourier-Bessel improvement (Fig 3.13).
 
     The K(z) profile of the exact elastic column under a top load (two or
@@ -28,8 +55,7 @@ def fourier_bessel_mobilization(case) -> dict:
     sigma_load = column.mobilization_stress(case.loading.support, case.column.length,
                                             case.loading.direction)
     z = improvement.z
-    return {"method": "fourier-bessel", "sigma_load": sigma_load,
-            "force": sigma_load * column.area, "support": case.loading.support,
-            "length": case.column.length, "direction": case.loading.direction,
-            "K_z": {"z": z, "K": k_of_z(z)}, "iterations": len(improvement.iterations) - 1,
-            "sampling_length": sampling}
+    return FourierBesselMobilization(
+        sigma_load=sigma_load, force=sigma_load * column.area, support=case.loading.support,
+        length=case.column.length, direction=case.loading.direction, z=z, K=k_of_z(z),
+        iterations=len(improvement.iterations) - 1, sampling_length=sampling)

@@ -49,7 +49,7 @@ def _janssen(case) -> dict[str, Any]:
 def _fourier_bessel(case) -> dict[str, Any]:
     from granucol.mobilization import fourier_bessel_mobilization
 
-    return fourier_bessel_mobilization(case)
+    return fourier_bessel_mobilization(case).to_dict()
 
 
 def _fem(case) -> dict[str, Any]:
