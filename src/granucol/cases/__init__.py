@@ -16,8 +16,9 @@ The package: :mod:`~granucol.cases.schema` (the sections), :mod:`~granucol.cases
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from granucol._lazy import lazy_names
 
 # cheap: names, file lookup and ``key=value`` parsing (no pydantic, no pint)
 from granucol.cases.loader import DEFAULT_CASE, bundled_cases, load_case, parse_set
@@ -45,31 +46,18 @@ if TYPE_CHECKING:
         validate_case,
     )
 
-#: the names the pydantic modules provide, imported on first use (PEP 562)
-_LAZY = {
-    "format_validation_error": "granucol.cases.keys",
-    **dict.fromkeys(
-        ["MAX_MAGNITUDE", "Cap", "Case", "Column", "Correlation", "Dem", "Distribution",
-         "FEMesh", "FourierBessel", "History", "Janssen", "Loading", "MaterialSection",
-         "Uncertainty", "Wall", "dimension_of", "validate_case"],
-        "granucol.cases.schema",
-    ),
-}
-
-
-def __getattr__(name: str) -> Any:
-    if name in ("keys", "schema"):  # the submodules, as after the eager imports
-        return importlib.import_module(f"{__name__}.{name}")
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY) | {"keys", "schema"})
+# the names the pydantic modules provide, imported on first use (granucol._lazy)
+__getattr__, __dir__ = lazy_names(
+    __name__,
+    {
+        "keys": ["format_validation_error"],
+        "schema": [
+            "MAX_MAGNITUDE", "Cap", "Case", "Column", "Correlation", "Dem", "Distribution",
+            "FEMesh", "FourierBessel", "History", "Janssen", "Loading", "MaterialSection",
+            "Uncertainty", "Wall", "dimension_of", "validate_case",
+        ],
+    },
+)
 
 
 __all__ = [

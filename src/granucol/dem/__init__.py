@@ -17,6 +17,7 @@ import math
 import time
 from collections.abc import Callable
 
+from granucol._lazy import lazy_names
 from granucol.dem.column import Packing, Sample
 from granucol.dem.engine import INSTALL_HINT, LammpsMissing, available, load_lammps
 from granucol.dem.params import DemParameters, parameters, test_top_stress
@@ -28,19 +29,10 @@ __all__ = ["INSTALL_HINT", "JanssenTest", "LammpsMissing", "MobilizeTest", "Pack
 
 Callback = Callable[[Sample], None] | None
 
-#: the result classes, imported on first use (their modules import scipy)
-_LAZY = {"JanssenTest": "granucol.dem.janssen_test", "MobilizeTest": "granucol.dem.mobilize_test"}
-
-
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
+# the result classes, imported on first use (their modules import scipy; granucol._lazy)
+__getattr__, __dir__ = lazy_names(
+    __name__, {"janssen_test": ["JanssenTest"], "mobilize_test": ["MobilizeTest"]}
+)
 
 
 def fill_case(case, mode: str = "janssen", threads: int = 1, on_block: Callback = None
