@@ -283,6 +283,8 @@ class Dem(_Section):
     max_particles: Annotated[Integer, Field(ge=0, description="0: never reduce")] = 800
     # the most grains (estimated before any work) a dem command starts; 0: no limit
     grain_limit: Annotated[Integer, Field(ge=0, description="0: no limit")] = 20_000
+    # MPI ranks of the dem commands (granucol.dem.ranks; --ranks overrides it)
+    ranks: Annotated[Integer, Field(ge=1, le=4096, description="MPI ranks")] = 1
 
 
 class History(_Section):

@@ -27,6 +27,14 @@ from granucol.errors import InputError
 dem_app = command_group("dem", "Discrete element cross-check on LAMMPS: the column as grains.")
 
 ThreadsOption = Annotated[int, typer.Option("--threads", help="OpenMP threads (package omp).")]
+RanksOption = Annotated[
+    int | None,
+    typer.Option(
+        "--ranks",
+        help="MPI ranks (mpiexec of the mpich wheel; the column cut into slabs along its "
+        "axis); default: the case's dem.ranks.",
+    ),
+]
 ResumeOption = Annotated[
     bool,
     typer.Option(
@@ -59,6 +67,14 @@ def _prepare(case: str, set_: list[str] | None, out, threads: int, resume: bool 
     return c, outputs
 
 
+def _engine(case, ranks: int | None):
+    """granucol.dem on one rank, or the same functions on --ranks (else dem.ranks) ranks."""
+    from granucol.dem.ranks import engine
+
+    with option_names({"ranks": "--ranks"}):
+        return engine(case.dem.ranks if ranks is None else ranks)
+
+
 def _checked(case, mode: str, command: str) -> None:
     """Grains that fit the tube, and a column within dem.grain_limit and the memory
     available: refused (exit 2) before the lock, the checkpoint or any work; then LAMMPS
@@ -78,7 +94,7 @@ def _holding(outputs: Outputs):
     from granucol.io import hold_folder
 
     stack = contextlib.ExitStack()
-    stack.enter_context(option_names({"resume": "--resume"}))
+    stack.enter_context(option_names({"resume": "--resume", "ranks": "--ranks"}))
     if outputs.folder is not None:
         stack.enter_context(hold_folder(outputs.folder))
     return stack
@@ -110,12 +126,14 @@ def _write_packing(outputs: Outputs, packing, name: str = "packing.vtu") -> None
 def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                  as_json: JsonOption = False, out: OutOption = None,
                  threads: ThreadsOption = 1, resume: ResumeOption = False,
-                 keep_checkpoint: KeepCheckpointOption = False) -> None:
+                 keep_checkpoint: KeepCheckpointOption = False,
+                 ranks: RanksOption = None) -> None:
     """Pour grains into the tube and let them settle under gravity; write the packing."""
     from granucol import dem
     from granucol.io import write_json
 
     c, outputs = _prepare(case, set_, out, threads, resume)
+    runner = _engine(c, ranks)
     _checked(c, "janssen", "dem fill")
     stages = _stages(outputs, "fill", {"case": c.model_dump()})
     with _holding(outputs):
@@ -123,7 +141,8 @@ def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
         packing = stages.packing() if resume else None
         if packing is None:
             with progress(disable=as_json) as bar:
-                p, packing = dem.fill_case(c, threads=threads, on_block=_Bar(bar, "DEM fill"))
+                p, packing = runner.fill_case(c, threads=threads,
+                                              on_block=_Bar(bar, "DEM fill"))
             stages.save_packing(packing)
         else:
             p = dem.parameters(c, "janssen")
@@ -169,17 +188,18 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                     stages: Annotated[int, typer.Option("--stages",
                                                         help="Fill heights measured.")] = 8,
                     resume: ResumeOption = False,
-                    keep_checkpoint: KeepCheckpointOption = False) -> None:
+                    keep_checkpoint: KeepCheckpointOption = False,
+                    ranks: RanksOption = None) -> None:
     """The Janssen test: apparent mass against fill height, fitted Janssen length and mu K."""
     import numpy as np
 
-    from granucol import dem
     from granucol.dem.outputs import samples_dataset, write_series, write_snapshot
     from granucol.io import write_json
 
     if not 3 <= stages <= 100:
         raise InputError(f"must lie in [3, 100], got {stages}", field="--stages")
     c, outputs = _prepare(case, set_, out, threads, resume)
+    runner = _engine(c, ranks)
     _checked(c, "janssen", "dem janssen")
     store = _stages(outputs, "janssen", {"case": c.model_dump(), "stages": stages})
     snapshots: list = []
@@ -187,10 +207,10 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
         store.open(resume)
         packing = store.packing() if resume else None
         with progress(disable=as_json) as bar:
-            result = dem.janssen_case(c, stages=stages, threads=threads,
-                                      on_block=_Bar(bar, "DEM Janssen"),
-                                      snapshot=lambda i, x, d: snapshots.append((i, x, d)),
-                                      packing=packing, on_packing=store.save_packing)
+            result = runner.janssen_case(c, stages=stages, threads=threads,
+                                         on_block=_Bar(bar, "DEM Janssen"),
+                                         snapshot=lambda i, x, d: snapshots.append((i, x, d)),
+                                         packing=packing, on_packing=store.save_packing)
         payload = result.to_dict()
         payload["resumed"] = list(store.resumed)
         if outputs.enabled:
@@ -240,7 +260,8 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                          "--check-speed", help="Push the same packing again at half the speed "
                          "(quasi-static check).")] = False,
                      resume: ResumeOption = False,
-                     keep_checkpoint: KeepCheckpointOption = False) -> None:
+                     keep_checkpoint: KeepCheckpointOption = False,
+                     ranks: RanksOption = None) -> None:
     """Push the column (loading.direction: up, Fig 4.14, or down); force at the onset of sliding."""
     from granucol import dem
     from granucol.dem.outputs import samples_dataset, write_series
@@ -252,6 +273,7 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
     if not 0 < inertial <= 0.1:
         raise InputError(f"must lie in (0, 0.1], got {inertial:g}", field="--inertial-number")
     c, outputs = _prepare(case, set_, out, threads, resume)
+    runner = _engine(c, ranks)
     run, reduction = dem.reduced_case(c)
     _checked(run, "mobilize", "dem mobilize")
     store = _stages(outputs, "mobilize", {"case": run.model_dump(), "speed": v,
@@ -266,15 +288,16 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                   if packing is not None else None)
         with progress(disable=as_json) as bar:
             if result is None:
-                result = dem.mobilize_case(run, threads=threads, speed=v, inertial=inertial,
-                                           on_block=_Bar(bar, "DEM mobilize"), packing=packing,
-                                           on_packing=store.save_packing)
+                result = runner.mobilize_case(run, threads=threads, speed=v,
+                                              inertial=inertial,
+                                              on_block=_Bar(bar, "DEM mobilize"),
+                                              packing=packing, on_packing=store.save_packing)
                 store.save_push(result)
             slow = None
             if check_speed:
-                slow = dem.mobilize_case(run, threads=threads, speed=result.speed / 2,
-                                         on_block=_Bar(bar, "DEM mobilize (half speed)"),
-                                         packing=result.packing)
+                slow = runner.mobilize_case(run, threads=threads, speed=result.speed / 2,
+                                            on_block=_Bar(bar, "DEM mobilize (half speed)"),
+                                            packing=result.packing)
         result.reduction = reduction
         payload = result.to_dict()
         payload["resumed"] = list(store.resumed)

@@ -7,11 +7,11 @@ column, or moved at a constant speed by ``fix move``: the top piston) is
 type 2; a rigid bottom disc of half-size spheres (held fixed, then by a
 constant force: the support of the top push) is type 3. The bottom is a
 flat ``wall/gran`` plane at z = 0 unless the disc replaces it. The
-tube is ``fix wall/gran ... zcylinder`` moving along its axis (``shear
-z``): pushing a column from the bottom with the tube fixed is the same
-motion, seen from the piston, as the tube moving down past a fixed bottom
-(Galilean invariance), so the piston is the fixed bottom plane and the
-contact history of the bottom is never lost.
+tube is ``fix wall/gran/region`` on a cylinder region moving along its axis
+(:func:`granucol.dem.deck.tube`): pushing a column from the bottom with the
+tube fixed is the same motion, seen from the piston, as the tube moving down
+past a fixed bottom (Galilean invariance), so the piston is the fixed bottom
+plane and the contact history of the bottom is never lost.
 
 Contacts: ``pair_style granular`` with ``hooke`` normal, ``linear_history``
 tangential (kt = 2/7 kn) and ``coeff_restitution`` damping, the same model
@@ -21,6 +21,13 @@ for the walls with the wall friction; ``gran/hooke/history`` is avoided
 Forces are read per wall from the ``contacts`` per-atom arrays of the
 wall fixes and from ``fix store/force`` on the plate, averaged over each
 output interval with ``fix ave/time`` (read from memory, never a file).
+
+MPI: on N ranks (``mpiexec -n N``, :mod:`granucol.dem.ranks`) the box is cut into N
+slabs along the axis, balanced by atom count; every rank runs the same commands. What a
+sample reads is reduced over the ranks by LAMMPS (computes, group functions), the largest
+overlap is found by each rank for its own atoms against its own and ghost atoms, and the
+grains' state is gathered from all ranks in atom-id order (:class:`granucol.dem.engine.
+Session`). The commands are those of :mod:`granucol.dem.deck`.
 """
 
 from __future__ import annotations
@@ -32,9 +39,12 @@ from pathlib import Path
 
 import numpy as np
 
+from granucol.dem import deck
 from granucol.dem.bodies import DISC, GRAIN, PLATE, column_atoms
 from granucol.dem.engine import GRAVITY, MM, Session, write_data_file
 from granucol.dem.params import DemParameters
+
+hooke = deck.hooke
 
 
 @dataclass
@@ -93,13 +103,6 @@ class Sample:
     piston_z: float = 0.0  # mm: mean height of the plate (0 without one)
 
 
-def hooke(p: DemParameters, mu: float) -> str:
-    kn = p.stiffness * 1e3  # N/mm -> N/m
-    kt = p.tangential_stiffness * 1e3
-    return (f"hooke {kn:.8g} {p.restitution:.8g} tangential linear_history {kt:.8g} 1.0 "
-            f"{mu:.8g} damping coeff_restitution")
-
-
 def _end_ids(positions: np.ndarray, depth: float) -> tuple[np.ndarray, np.ndarray]:
     """LAMMPS ids of the grains within ``depth`` (mm) of the top and of the bottom grain."""
     z0 = positions[:, 2] if len(positions) else np.zeros(0)
@@ -144,13 +147,11 @@ class Column:
             self._define_disc()
         for pair in exclude:
             self.session(f"neigh_modify exclude type {pair}")
-        self.session("""
-        compute ftotal grains reduce sum fz
-        compute ke grains ke
-        """)
-        self._define_averages()
-        self.weight = float(self.session.atoms("rmass")[:self.n_grains].sum() * GRAVITY)
         self.top_ids, self.bottom_ids = _end_ids(positions, top_grains * d)
+        self.session(deck.probes(self.top_ids, self.bottom_ids))
+        self.session(deck.balance(self.session.size))
+        self._define_averages()
+        self.weight = self.session.variable("grain_mass") * GRAVITY
         self._last_momentum = 0.0
         self._dirty = True
 
@@ -161,38 +162,14 @@ class Column:
         with tempfile.TemporaryDirectory() as tmp:
             data = Path(tmp) / "packing.data"
             write_data_file(data, x * MM, dia * MM, density, types, box)
-            self.session(f"""
-            units si
-            atom_style sphere
-            atom_modify map array
-            boundary f f f
-            newton off
-            comm_modify vel yes
-            read_data {data}
-            """)
+            self.session(deck.box(str(data), self.session.size))
 
     def _define_contacts(self) -> None:
         """Neighbour lists, the grain contact law, the groups, time integration and gravity."""
-        params = self.p
-        self.session(f"""
-        neighbor {0.2 * params.d_max * MM:.8g} bin
-        neigh_modify delay 0 every 1 check yes
-        pair_style granular
-        pair_coeff * * {hooke(params, params.particle_friction)}
-        group grains type {GRAIN}
-        group plate type {PLATE}
-        group disc type {DISC}
-        timestep {self.dt:.8g}
-        fix integrate grains nve/sphere
-        fix gravity grains gravity {GRAVITY} vector 0 0 -1
-        variable zero equal 0.0
-        thermo_modify lost ignore
-        """)
+        self.session(deck.contacts(self.p, self.dt))
 
     def _define_plane(self) -> None:
-        self.session(f"fix bottom grains wall/gran granular "
-                     f"{hooke(self.p, self.p.wall_friction)} zplane 0.0 NULL contacts")
-        self.session("compute fbottom grains reduce sum f_bottom[4]")
+        self.session(deck.plane(self.p))
 
     def _define_plate(self) -> None:
         """The plate's force on the grains, then the plate as a dead load of zero."""
@@ -218,20 +195,16 @@ class Column:
         terms = ["c_ftube", "c_fbottom" if self.has_plane else "v_zero",
                  "c_fplate" if self.has_plate else "v_zero",
                  "c_fdisc" if self.has_disc else "v_zero", "c_ftotal"]
-        self.session(f"fix averages all ave/time 1 {self.output_every} {self.output_every} "
-                     + " ".join(terms))
+        self.session(deck.averages(terms, self.output_every))
 
     def _define_tube(self, velocity_mm_s: float) -> None:
-        shear = f" shear z {velocity_mm_s * MM:.10g}" if velocity_mm_s else ""
-        self.session(f"fix tube grains wall/gran granular {hooke(self.p, self.p.wall_friction)} "
-                     f"zcylinder {self.p.radius * MM:.10g} contacts{shear}")
-        self.session("compute ftube grains reduce sum f_tube[4]")
+        since = self.session.time if velocity_mm_s else 0.0
+        self.session(deck.tube(self.p, velocity_mm_s, since))
 
     def set_tube_velocity(self, velocity_mm_s: float) -> None:
         """Move the tube along its axis (mm/s, + up); the wall contacts restart."""
         self.session("unfix averages")
-        self.session("uncompute ftube")
-        self.session("unfix tube")
+        self.session(deck.tube_removed(self.tube_velocity))
         self._define_tube(velocity_mm_s)
         self._define_averages()
         self.tube_velocity = velocity_mm_s
@@ -308,7 +281,7 @@ class Column:
         self.session("group above delete")
         self.session("group above_grains delete")
         self.session("region above delete")
-        self.weight = float(self.grain_masses().sum() * GRAVITY)
+        self.weight = self.session.variable("grain_mass") * GRAVITY
         self._dirty = True
 
     # ------------------------------------------------------------ running
@@ -322,62 +295,40 @@ class Column:
         return self.sample()
 
     def grain_masses(self) -> np.ndarray:
-        types = self.session.atoms("type")
-        return self.session.atoms("rmass")[types == GRAIN]
+        """kg, every grain in atom-id order."""
+        s = self.session
+        return s.atoms("rmass")[s.atoms("type") == GRAIN]
 
     def sample(self) -> Sample:
+        """The averaged forces and the state now, each reduced over all ranks by LAMMPS."""
         s = self.session
         vec = s.fix_vector("averages", 5)
-        types = s.atoms("type")
-        grains = types == GRAIN
-        v = s.atoms("v")
-        m = s.atoms("rmass")
-        momentum = float((m[grains] * v[grains, 2]).sum())
+        momentum = s.variable("grain_momentum")
         interval = self.output_every * self.dt
         rate = (momentum - self._last_momentum) / interval
         self._last_momentum = momentum
-        ke = float(s.lmp.extract_compute("ke", 0, 0))
-        ids = s.atoms("id")
-        z = s.atoms("x")[:, 2] / MM
-
-        def mean_z(mask) -> float:
-            return float(z[mask].mean()) if mask.any() else 0.0
-
-        piston_z = mean_z(types == PLATE) if self.has_plate else 0.0
-        top_z = piston_z if self.has_plate else mean_z(np.isin(ids, self.top_ids))
+        piston_z = s.compute_scalar("zplate") / MM if self.has_plate else 0.0
+        top_z = piston_z if self.has_plate else s.compute_scalar("ztop") / MM
         return Sample(time=s.time, tube=float(vec[0]), bottom=float(vec[1]),
                       plate=-float(vec[2]), top=0.0, total=float(vec[4]), weight=self.weight,
-                      momentum_rate=rate, kinetic_energy=ke, max_overlap=self.max_overlap(),
-                      top_z=top_z, disc=-float(vec[3]),
-                      bottom_z=mean_z(np.isin(ids, self.bottom_ids) & grains),
-                      piston_z=piston_z)
+                      momentum_rate=rate, kinetic_energy=s.compute_scalar("ke"),
+                      max_overlap=self.max_overlap(), top_z=top_z, disc=-float(vec[3]),
+                      bottom_z=s.compute_scalar("zbottom") / MM, piston_z=piston_z)
 
     def max_overlap(self) -> float:
-        """Largest overlap of any contact (grain-grain, grain-wall, grain-plate) over d."""
+        """Largest overlap of any contact (grain-grain, grain-wall, grain-plate) over d:
+        each rank takes the contacts of its own atoms (with its ghost atoms, the neighbours
+        owned by the next slab), LAMMPS the largest over the ranks."""
         s = self.session
-        x = s.atoms("x") / MM
-        r = s.atoms("radius") / MM
-        types = s.atoms("type")
-        grains = types == GRAIN
-        worst = 0.0
-        if len(x) > 1:
-            from scipy.spatial import cKDTree  # 0.26 s to import: only where grains are
-
-            tree = cKDTree(x)
-            pairs = tree.query_pairs(2.0 * r.max(), output_type="ndarray")
-            if len(pairs):
-                i, j = pairs[:, 0], pairs[:, 1]
-                rigid = (types[i] != GRAIN) & (types[j] != GRAIN)  # one body, no contact
-                gap = np.linalg.norm(x[i] - x[j], axis=1) - r[i] - r[j]
-                gap = gap[~rigid]
-                if gap.size:
-                    worst = max(worst, float(-gap.min()))
-        xg, rg = x[grains], r[grains]
-        if len(xg):
-            worst = max(worst, float((np.hypot(xg[:, 0], xg[:, 1]) + rg - self.p.radius).max()))
-            if self.has_plane:
-                worst = max(worst, float((rg - xg[:, 2]).max()))
-        return max(worst, 0.0) / self.p.diameter
+        nlocal = s.lmp.extract_setting("nlocal")
+        worst = local_overlap(s.local("x", ghosts=True) / MM, s.local("radius", ghosts=True) / MM,
+                              s.local("type", ghosts=True), nlocal, self.p.radius,
+                              self.has_plane)
+        if nlocal:
+            store = s.lmp.numpy.extract_atom("d_overlap")
+            store[:nlocal] = 0.0
+            store[0] = worst
+        return s.compute_scalar("overlap") / self.p.diameter
 
     def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Grain positions (mm), diameters (mm) and velocities (mm/s)."""
@@ -418,3 +369,30 @@ class Column:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def local_overlap(x: np.ndarray, r: np.ndarray, types: np.ndarray, nlocal: int, radius: float,
+                  plane: bool) -> float:
+    """Largest overlap (mm, >= 0) of the contacts of the first ``nlocal`` atoms (a rank's
+    own; the rest are its ghosts): with each other, with the ghosts, with the tube of
+    ``radius`` and, given ``plane``, with the bottom plane z = 0. The spheres of one rigid
+    body (plate, disc) do not touch each other."""
+    worst = 0.0
+    if len(x) > 1 and nlocal:
+        from scipy.spatial import cKDTree  # 0.26 s to import: only where grains are
+
+        pairs = cKDTree(x).query_pairs(2.0 * r.max(), output_type="ndarray")
+        if len(pairs):
+            i, j = pairs[:, 0], pairs[:, 1]
+            keep = ((i < nlocal) | (j < nlocal)) & ((types[i] == GRAIN) | (types[j] == GRAIN))
+            i, j = i[keep], j[keep]
+            if len(i):
+                gap = np.linalg.norm(x[i] - x[j], axis=1) - r[i] - r[j]
+                worst = max(worst, float(-gap.min()))
+    own = types[:nlocal] == GRAIN
+    xg, rg = x[:nlocal][own], r[:nlocal][own]
+    if len(xg):
+        worst = max(worst, float((np.hypot(xg[:, 0], xg[:, 1]) + rg - radius).max()))
+        if plane:
+            worst = max(worst, float((rg - xg[:, 2]).max()))
+    return max(worst, 0.0)

@@ -90,7 +90,14 @@ def version() -> int:
 
 
 class Session:
-    """One LAMMPS instance (serial; ``threads`` > 1 turns on ``package omp``)."""
+    """One LAMMPS instance on every MPI rank of the process's world (one rank when started
+    plainly; N ranks under ``mpiexec -n N``, each rank running the same commands in the same
+    order). ``threads`` > 1 turns on ``package omp``.
+
+    Queries are global: :meth:`atoms` gathers every atom from every rank, ordered by atom
+    id (the same order on any number of ranks); :meth:`variable` evaluates an equal-style
+    variable (group functions reduce over all ranks); :meth:`local` reads this rank's own
+    atoms (and its ghosts) for work that is split between the ranks."""
 
     def __init__(self, threads: int = 1):
         module = load_lammps()
@@ -100,6 +107,8 @@ class Session:
         self.module = module
         self.lmp = module.lammps(cmdargs=args)
         self.steps = 0
+        self.rank = int(self.lmp.extract_setting("world_rank"))
+        self.size = int(self.lmp.extract_setting("world_size"))
 
     # ------------------------------------------------------------ commands
     def __call__(self, text: str) -> None:
@@ -128,12 +137,43 @@ class Session:
         self.close()
 
     # ------------------------------------------------------------- queries
-    def atoms(self, name: str) -> np.ndarray:
-        value = self.lmp.numpy.extract_atom(name)
+    def local(self, name: str, ghosts: bool = False) -> np.ndarray:
+        """This rank's atoms' ``name`` (a copy), its ghost atoms after them if ``ghosts``."""
         n = self.lmp.extract_setting("nlocal")
+        if ghosts:
+            n += self.lmp.extract_setting("nghost")
+        value = self.lmp.numpy.extract_atom(name, nelem=n) if n else None
+        if value is None:
+            width = _ATOM_WIDTH.get(name, 1)
+            dtype = np.int64 if name in _INTEGER_ATOMS else float
+            return np.zeros((0, width) if width > 1 else 0, dtype)
         return np.array(value[:n], copy=True)
 
+    def atoms(self, name: str) -> np.ndarray:
+        """``name`` of every atom, from all ranks, ordered by atom id."""
+        if self.size == 1:
+            return self.local(name)[np.argsort(self.local("id"), kind="stable")]
+        ids = self._gather("id")
+        return self._gather(name)[np.argsort(ids, kind="stable")]
+
+    def _gather(self, name: str) -> np.ndarray:
+        width = _ATOM_WIDTH.get(name, 1)
+        integer = name in _INTEGER_ATOMS
+        data = self.lmp.gather_atoms_concat(name, 0 if integer else 1, width)
+        values = np.ctypeslib.as_array(data).copy()
+        return values.reshape(-1, width) if width > 1 else values
+
+    def variable(self, name: str) -> float:
+        """An equal-style variable, evaluated now (the same value on every rank)."""
+        return float(self.lmp.extract_variable(name, None, self.module.LMP_VAR_EQUAL))
+
+    def compute_scalar(self, name: str) -> float:
+        """A global scalar compute (reduced over all ranks)."""
+        mod = self.module
+        return float(self.lmp.extract_compute(name, mod.LMP_STYLE_GLOBAL, mod.LMP_TYPE_SCALAR))
+
     def fix_array(self, fix_id: str) -> np.ndarray:
+        """A per-atom fix array of this rank's atoms."""
         mod = self.module
         value = self.lmp.numpy.extract_fix(fix_id, mod.LMP_STYLE_ATOM, mod.LMP_TYPE_ARRAY)
         n = self.lmp.extract_setting("nlocal")
@@ -147,6 +187,11 @@ class Session:
     @property
     def time(self) -> float:
         return float(self.lmp.get_thermo("time"))
+
+
+#: per-atom properties of more than one value, and the integer ones
+_ATOM_WIDTH = {"x": 3, "v": 3, "f": 3, "omega": 3, "torque": 3}
+_INTEGER_ATOMS = {"id", "type", "mask", "image", "molecule"}
 
 
 def write_data_file(path: Path, x_m: np.ndarray, diameter_m: np.ndarray,

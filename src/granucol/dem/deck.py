@@ -1,0 +1,142 @@
+"""The LAMMPS commands of a column, as text: one source for the live session
+(:class:`granucol.dem.column.Column`) and the exported input scripts (``dem export``).
+
+Every function returns commands in LAMMPS ``units si`` (m, kg, N, s) from granucol's
+parameters (mm, N, MPa); nothing here runs LAMMPS.
+
+The tube is ``fix wall/gran/region`` on a ``region cylinder`` along z, inside (``side
+in``). Its motion along the axis is the region's ``move`` by an equal-style variable: the
+wall's contact velocity is the region's velocity (LAMMPS takes it from the change of the
+displacement over a step), so a tube sliding at a constant speed is the same wall as the
+``zcylinder ... shear z`` of ``fix wall/gran`` (same contact forces to the last digit on a
+grain rolling along it), without that style.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from granucol.dem.bodies import DISC, GRAIN, PLATE
+from granucol.dem.engine import GRAVITY, MM
+from granucol.dem.params import DemParameters
+
+#: steps between load balancing of the slabs along z (several ranks only)
+BALANCE_EVERY = 1000
+
+
+def hooke(p: DemParameters, mu: float) -> str:
+    """The contact law (grains and walls): Hookean normal, linear history tangential."""
+    kn = p.stiffness * 1e3  # N/mm -> N/m
+    kt = p.tangential_stiffness * 1e3
+    return (
+        f"hooke {kn:.8g} {p.restitution:.8g} tangential linear_history {kt:.8g} 1.0 "
+        f"{mu:.8g} damping coeff_restitution"
+    )
+
+
+def box(data_file: str, ranks: int = 1) -> str:
+    """Units, atom style and the atoms of ``data_file``; on several ranks the box is cut
+    into ``ranks`` slabs along the column's axis (``processors 1 1 N``)."""
+    slabs = f"processors 1 1 {ranks}\n" if ranks > 1 else ""
+    return (
+        f"units si\natom_style sphere\natom_modify map array\nboundary f f f\n"
+        f"newton off\ncomm_modify vel yes\n{slabs}read_data {data_file}\n"
+    )
+
+
+def contacts(p: DemParameters, dt: float) -> str:
+    """Neighbour lists, the grain contact law, the groups, time integration and gravity."""
+    return f"""
+neighbor {0.2 * p.d_max * MM:.8g} bin
+neigh_modify delay 0 every 1 check yes
+pair_style granular
+pair_coeff * * {hooke(p, p.particle_friction)}
+group grains type {GRAIN}
+group plate type {PLATE}
+group disc type {DISC}
+timestep {dt:.8g}
+fix integrate grains nve/sphere
+fix gravity grains gravity {GRAVITY} vector 0 0 -1
+variable zero equal 0.0
+thermo_modify lost ignore
+"""
+
+
+def balance(ranks: int) -> str:
+    """Slabs of equal atom counts along z, kept so while the grains settle (several ranks)."""
+    if ranks <= 1:
+        return ""
+    return (
+        f"balance 1.05 shift z 20 1.02\n"
+        f"fix balance all balance {BALANCE_EVERY} 1.05 shift z 20 1.02\n"
+    )
+
+
+def plane(p: DemParameters) -> str:
+    """The bottom: a flat wall at z = 0 and its force on the grains."""
+    return (
+        f"fix bottom grains wall/gran granular {hooke(p, p.wall_friction)} zplane 0.0 NULL "
+        f"contacts\ncompute fbottom grains reduce sum f_bottom[4]\n"
+    )
+
+
+def tube(p: DemParameters, velocity_mm_s: float = 0.0, since: float = 0.0) -> str:
+    """The tube of radius R, moving along its axis at ``velocity_mm_s`` (+ up) from the
+    simulated time ``since`` (s) on; its force on the grains ``c_ftube``."""
+    move = ""
+    if velocity_mm_s:
+        move = " move NULL NULL v_tube_z"
+        head = f"variable tube_z equal {velocity_mm_s * MM:.10g}*(time-{since:.10g})\n"
+    else:
+        head = ""
+    return (
+        f"{head}region tube cylinder z 0 0 {p.radius * MM:.10g} INF INF side in{move} "
+        f"units box\nfix tube grains wall/gran/region granular "
+        f"{hooke(p, p.wall_friction)} region tube contacts\n"
+        f"compute ftube grains reduce sum f_tube[4]\n"
+    )
+
+
+def tube_removed(velocity_mm_s: float) -> str:
+    """Undo :func:`tube` (its wall contacts are lost)."""
+    tail = "variable tube_z delete\n" if velocity_mm_s else ""
+    return f"uncompute ftube\nunfix tube\nregion tube delete\n{tail}"
+
+
+def id_ranges(ids: np.ndarray) -> str:
+    """Atom ids as LAMMPS ranges ("1:40 52 60:71"), for ``group ID id ...``."""
+    ids = np.unique(np.asarray(ids, int))
+    if not len(ids):
+        return ""
+    breaks = np.nonzero(np.diff(ids) != 1)[0]
+    starts = np.concatenate([[ids[0]], ids[breaks + 1]])
+    ends = np.concatenate([ids[breaks], [ids[-1]]])
+    return " ".join(str(a) if a == b else f"{a}:{b}" for a, b in zip(starts, ends, strict=True))
+
+
+def probes(top_ids: np.ndarray, bottom_ids: np.ndarray) -> str:
+    """Global quantities every sample reads, reduced over all ranks by LAMMPS: the total
+    force and kinetic energy of the grains, their weight and momentum (group functions),
+    the mean heights of the marked top and bottom grains and of the plate, and the largest
+    per-atom overlap ``d_overlap`` (filled by each rank for its own atoms)."""
+    text = """
+compute ftotal grains reduce sum fz
+compute ke grains ke
+variable grain_mass equal mass(grains)
+variable grain_momentum equal vcm(grains,z)*mass(grains)
+compute zplate plate reduce ave z
+fix overlap_store all property/atom d_overlap
+variable overlap atom d_overlap
+compute overlap all reduce max v_overlap
+"""
+    for name, ids in (("top", top_ids), ("bottom", bottom_ids)):
+        ranges = id_ranges(ids)
+        text += f"group {name} id {ranges}\n" if ranges else f"group {name} empty\n"
+        text += f"compute z{name} {name} reduce ave z\n"
+    return text
+
+
+def averages(terms: list[str], every: int, file: str | None = None) -> str:
+    """``fix averages``: the forces ``terms`` averaged over each output interval."""
+    out = f" file {file}" if file else ""
+    return f"fix averages all ave/time 1 {every} {every} {' '.join(terms)}{out}\n"
