@@ -19,6 +19,8 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    ValidationInfo,
+    field_validator,
     model_validator,
 )
 
@@ -116,7 +118,11 @@ class Cap(_Section):
 
 
 class MaterialSection(_Section):
-    """Granular material. ``E`` in MPa, ``unit_weight`` in N/mm^3, ``phi`` in degrees."""
+    """Granular material. ``E`` in MPa, ``unit_weight`` in N/mm^3, ``phi`` in degrees.
+
+    ``k0_nc`` (optional): the oedometric loading ratio; set, the cap's R is solved for it
+    (:mod:`granucol.constitutive.k0_nc`) and ``nu`` is an unloading-reloading ratio.
+    """
 
     model: MaterialModel = "cap"
     E: PositiveStress
@@ -126,6 +132,24 @@ class MaterialSection(_Section):
     cohesion: Annotated[Stress, Field(ge=0)] = 0.0
     dp_matching: DPMatching = "outer"
     cap: Cap = Cap()
+    k0_nc: Annotated[Number, Field(gt=0, lt=1, description="sigma_r / sigma_z of confined "
+                                   "loading on the cap")] | None = None
+
+    @field_validator("k0_nc")
+    @classmethod
+    def _k0_nc_reachable(cls, value: float | None, info: ValidationInfo) -> float | None:
+        needed = ("E", "nu", "phi", "cohesion", "dp_matching", "cap")
+        if value is None or any(name not in info.data for name in needed):
+            return value  # an earlier field's own error is reported
+        from granucol.constitutive.k0_nc import calibration
+
+        d = info.data
+        try:
+            calibration(value, d["E"], d["nu"], math.radians(d["phi"]), d["cohesion"],
+                        d["dp_matching"], d["cap"].W, d["cap"].D, d["cap"].R)
+        except InputError as exc:
+            raise ValueError(exc.message) from None
+        return value
 
     @property
     def phi_rad(self) -> float:

@@ -68,6 +68,14 @@ def case_show(
     display = resolved.to_display()
     payload = {"case": display, "internal": resolved.model_dump()}
     text = resolved.to_toml()
+    from granucol.constitutive.k0_nc import case_calibration
+
+    calibration = case_calibration(resolved)
+    if calibration is not None:  # the R the cap models get (a comment: the TOML reads back)
+        payload["k0_nc_calibration"] = calibration.to_dict()
+        text += (f"# material.k0_nc = {calibration.k0_nc:g}: the cap models solve "
+                 f"{calibration.parameter} = {calibration.value:.6g} for it (the "
+                 f"[material.cap] R = {calibration.case_value:g} is not used)\n")
 
     def render() -> None:
         sys.stdout.write(text)  # not through rich: the text must stay exactly TOML

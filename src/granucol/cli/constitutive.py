@@ -68,8 +68,10 @@ def _bounded(file: Path) -> None:
     except OSError:
         return  # read_path_csv names the file and the reason
     if size > MAX_PATH_FILE_BYTES:
-        raise InputError(f"{file} is larger than {MAX_PATH_FILE_BYTES >> 20} MiB, the limit for "
-                         "a path file", field="FILE")
+        raise InputError(
+            f"{file} is larger than {MAX_PATH_FILE_BYTES >> 20} MiB, the limit for a path file",
+            field="FILE",
+        )
 
 
 def _setup(case: str, sets: list[str] | None, model: str | None, increments: int):
@@ -106,8 +108,10 @@ def _finish(
     as_json: bool,
     extra: dict[str, Any],
 ) -> None:
+    from granucol.constitutive.k0_nc import calibration_fields
     from granucol.io import save_figure, write_csv, write_json
 
+    extra = {**extra, **calibration_fields(c, material.name)}
     payload: dict[str, Any] = {
         "command": command,
         "case": c.name,
@@ -155,6 +159,7 @@ def _finish(
     def render() -> None:
         con = console()
         con.print(f"{command} on '{c.name}' with {material!r} (tension positive, MPa)")
+        _print_notes(con, extra)
         con.print(
             f"{'inc':>5} {'sigma_rr':>11} {'sigma_zz':>11} {'eps_zz':>10} {'I1':>10} "
             f"{'sqrtJ2':>10} {'eps_v':>10} {'eps_v_p':>10}  regime"
@@ -171,6 +176,25 @@ def _finish(
         print_written(outputs)
 
     emit(payload, as_json, render)
+
+
+def _print_notes(con: Any, extra: dict[str, Any]) -> None:
+    """The calibrated cap (material.k0_nc) and the oedometer's ratios, where there are."""
+    cal = extra.get("k0_nc_calibration")
+    if cal is not None:
+        con.print(
+            f"cap R = {cal['value']:.6g} solved for material.k0_nc = {cal['k0_nc']:g} "
+            f"([material.cap] R = {cal['case_value']:g} not used); nu = "
+            f"{cal['nu_ur']:g} is nu_ur"
+        )
+    ratios = extra.get("oedometric_ratios")
+    if ratios is not None:
+        con.print(
+            f"loading ratio sigma_r/sigma_z = {ratios['loading_ratio']:.4f} at the peak "
+            f"(nu/(1-nu) = {ratios['elastic_ratio']:.4f}); locked in at sigma_z = 0: "
+            f"sigma_r/p_max = {ratios['locked_in_ratio']:.4f} (closed form "
+            f"{ratios['locked_in_closed_form']:.4f})"
+        )
 
 
 @point_app.command("hydrostatic")
@@ -242,11 +266,13 @@ def oedometer_command(
 ) -> None:
     """Uniaxial strain: axial stress to sigma and back to zero (Fig 4.9)."""
     from granucol.constitutive import driver
+    from granucol.constitutive.oedometric import ratios_of
 
     c, material = _setup(case, set_, model, increments)
     outputs = Outputs(out)
     p = _pressure(pressure, 0.1)
     result = driver.oedometer(material, p, increments)
+    ratios = ratios_of(result, material, increments).to_dict()
     _finish(
         "oedometer",
         c,
@@ -254,7 +280,7 @@ def oedometer_command(
         result,
         outputs,
         as_json,
-        {"pressure": p, "increments": increments},
+        {"pressure": p, "increments": increments, "oedometric_ratios": ratios},
     )
 
 
@@ -280,8 +306,11 @@ def path_command(
         raise InputError("an increments cell is not a finite integer", field="FILE") from None
     for i, segment in enumerate(segments, start=1):
         if segment.increments > MAX_INCREMENTS:
-            raise InputError(f"segment {i} (data row {i}): increments must be <= "
-                             f"{MAX_INCREMENTS}, got {segment.increments}", field="FILE")
+            raise InputError(
+                f"segment {i} (data row {i}): increments must be <= "
+                f"{MAX_INCREMENTS}, got {segment.increments}",
+                field="FILE",
+            )
     result = driver.run_path(material, segments)
     _finish(
         "path",
@@ -292,3 +321,109 @@ def path_command(
         as_json,
         {"file": str(file), "segments": len(segments)},
     )
+
+
+def _nu_list(text: str) -> list[float]:
+    """``--nu-ur``: comma-separated Poisson ratios in (-1, 0.5)."""
+    values = []
+    for part in (p.strip() for p in text.split(",")):
+        try:
+            nu = float(part)
+        except ValueError:
+            raise InputError(
+                f"expected numbers separated by commas, got {part!r}", field="--nu-ur"
+            ) from None
+        if not -1.0 < nu < 0.5:
+            raise InputError(f"each must lie in (-1, 0.5), got {part}", field="--nu-ur")
+        values.append(nu)
+    if not values or len(values) > 100:
+        raise InputError("give 1 to 100 values", field="--nu-ur")
+    return values
+
+
+def _k0_nc(text: str | None, c: Any) -> float:
+    """``--k0-nc``, else the case's material.k0_nc, else the case's Janssen K."""
+    if text is not None:
+        value = quantity_option(text, "dimensionless", "--k0-nc")
+        assert value is not None
+        return float(value)
+    if c.material.k0_nc is not None:
+        return float(c.material.k0_nc)
+    from granucol import janssen
+
+    return float(janssen.column_from_case(c).K)
+
+
+@point_app.command("nu-ur")
+def nu_ur_command(
+    case: CaseOption = DEFAULT_CASE,
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    model: ModelOption = None,
+    increments: IncrementsOption = 50,
+    pressure: PressureOption = None,
+    nu_ur: Annotated[
+        str, typer.Option("--nu-ur", help="Unloading-reloading Poisson ratios, comma-separated.")
+    ] = "0.1,0.15,0.2,0.25,0.3,0.35",
+    k0_nc: Annotated[
+        str | None,
+        typer.Option(
+            "--k0-nc",
+            help="Loading ratio of the "
+            "calibrated cap (default: material.k0_nc, else the case's Janssen K).",
+        ),
+    ] = None,
+) -> None:
+    """Oedometer over nu_ur: loading and locked-in ratio, case's cap and calibrated cap."""
+    from granucol.constitutive.oedometric import nu_ur_study
+    from granucol.io import write_json
+
+    c, _ = _setup(case, set_, model, increments)
+    outputs = Outputs(out)
+    p = _pressure(pressure, 0.1)
+    values = _nu_list(nu_ur)
+    k0 = _k0_nc(k0_nc, c)
+    try:
+        c.with_overrides({"material.k0_nc": k0})
+    except InputError as exc:
+        raise InputError(exc.message, field="--k0-nc" if k0_nc is not None else exc.field) from None
+    study = nu_ur_study(c, k0, values, p, increments)
+    payload = {
+        "command": "nu-ur",
+        "case": c.name,
+        "increments": increments,
+        **study.to_dict(),
+        "sign_convention": "compression-positive",
+    }
+    outputs.write("point_nu_ur.json", lambda path: write_json(path, payload))
+
+    def render() -> None:
+        con = console()
+        ref = study.reference
+        con.print(
+            f"oedometer to {p:g} MPa and back, '{c.name}' ({study.model}); the case: "
+            f"nu = {ref['nu']:g}, loading ratio {ref['loading_ratio']:.4f} against "
+            f"nu/(1-nu) = {ref['elastic_ratio']:.4f}"
+        )
+        con.print(f"{'nu_ur':>6} {'K_e':>7} | case cap R = {study.case_R:<8g}     | k0_nc = {k0:g}")
+        con.print(
+            f"{'':>6} {'':>7} | {'K_L':>7} {'locked':>7} {'closed':>7} | {'R':>7} "
+            f"{'K_L':>7} {'locked':>7} {'closed':>7}"
+        )
+        for row in study.rows:
+            a, b = row["case_cap"], row["calibrated"]
+            con.print(
+                f"{row['nu_ur']:6.3g} {row['elastic_ratio']:7.4f} | "
+                f"{a['loading_ratio']:7.4f} {a['locked_in_ratio']:7.4f} "
+                f"{a['locked_in_closed_form']:7.4f} | {b['R']:7.4g} "
+                f"{b['loading_ratio']:7.4f} {b['locked_in_ratio']:7.4f} "
+                f"{b['locked_in_closed_form']:7.4f}"
+            )
+        con.print(
+            "K_L = sigma_r/sigma_z at the peak; locked = sigma_r/p_max at sigma_z = 0; "
+            "closed = K_L - K_e where positive (elastic unloading)"
+        )
+        print_written(outputs)
+
+    emit(payload, as_json, render)

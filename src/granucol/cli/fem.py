@@ -352,7 +352,7 @@ def uniaxial_strain_command(
             started = resume and (name == main_model or _has_checkpoint(outputs, label))
             runs[name] = (setup, _run(setup, outputs, started, not as_json, label, tangent,
                                       ckpts))  # fmt: skip
-        payload = _uniaxial_payload(runs, main_model)
+        payload = _uniaxial_payload(runs, main_model, c)
         if outputs.enabled:
             _write_uniaxial(outputs, runs, payload, vtk, c.name)
         _drop_checkpoints(ckpts, keep_checkpoint)
@@ -381,8 +381,10 @@ def _models(model: str | None, case: Any, compare_elastic: bool) -> list[str]:
     return [main, "elastic"] if compare_elastic and main != "elastic" else [main]
 
 
-def _uniaxial_payload(runs: dict[str, Any], main_model: str) -> dict[str, Any]:
-    """The main model's summary against the measured stress, with the elastic run's."""
+def _uniaxial_payload(runs: dict[str, Any], main_model: str, case: Any) -> dict[str, Any]:
+    """The main model's summary against the measured stress, with the elastic run's (and
+    the cap's R solved for material.k0_nc, where set)."""
+    from granucol.constitutive.k0_nc import calibration_fields
     from granucol.fem.problems import MEASURED_LOADING_END_STRESS
     from granucol.fem.results import summary
 
@@ -394,6 +396,7 @@ def _uniaxial_payload(runs: dict[str, Any], main_model: str) -> dict[str, Any]:
     payload["ratio_to_measured"] = (
         payload["loading_end_sigma_z_mean"] / MEASURED_LOADING_END_STRESS
     )
+    payload.update(calibration_fields(case, main_model))
     if main_model != "elastic" and "elastic" in runs:
         el = summary(runs["elastic"][1])
         payload["elastic"] = {

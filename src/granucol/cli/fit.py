@@ -121,6 +121,7 @@ def fit_friction_command(
 ) -> None:
     """Wall friction mu from the in-situ friction test (eq 4.1, Figs 4.2-4.4)."""
     from granucol.identification.friction import load_friction
+    from granucol.identification.k0_nc import step_for_case
     from granucol.plots import identification as plots
 
     c = resolve_case(case, set_)
@@ -133,13 +134,16 @@ def fit_friction_command(
         if value is not None and not value > 0:
             raise InputError(f"must be > 0, got {value:g} mm", field=name)
     fit = load_friction(file, c.column.radius, sensor_diameter=d, layer_height=h, degree=degree)
-    payload = {"file": str(file), "tube_radius_mm": c.column.radius, **fit.to_dict()}
+    step = step_for_case(fit.K, c)  # K0_nc = K with the case's E, nu (nu_ur), phi, W, D
+    payload = {"file": str(file), "tube_radius_mm": c.column.radius, **fit.to_dict(),
+               "k0_nc": step.to_dict()}
     _finish(outputs, "friction", payload, {
         "fig4_2_radial_stress.png": lambda: plots.friction_radial(fit),
         "fig4_3_wall_shear.png": lambda: plots.friction_shear(fit),
         "fig4_4_mu.png": lambda: plots.friction_mu(fit),
     }, as_json, [f"wall friction mu = {_pm(fit.mu)}",
-                 f"({fit.axial_stress.size} sensor readings, {fit.test_axial_stress.size} tests)"])
+                 f"({fit.axial_stress.size} sensor readings, {fit.test_axial_stress.size} tests)",
+                 step.line()])
 
 
 CalibrateOption = Annotated[

@@ -87,7 +87,7 @@ def fit_all_command(
     with option_names(FIT_FLAGS):
         lab = fit_folder(folder, c.column.radius, _volume(volume), _matching(matching, c),
                          _bootstrap(bootstrap), calibrate=c if calibrate_cap else None,
-                         cap_from=cap_from)
+                         cap_from=cap_from, base=c)
     if matching is not None:
         lab.dp_matching = lab.fits["failure"].matching if "failure" in lab.fits else matching
     payload: dict[str, Any] = {"folder": str(folder), **lab.to_dict()}
@@ -95,6 +95,8 @@ def fit_all_command(
     lines = [f"fitted {', '.join(lab.fits)} from {folder}", *_key_lines(payload)]
     if lab.cap_calibration is not None:
         lines.append(_cap_line(lab))
+    if lab.k0_nc is not None:
+        lines.append(lab.k0_nc.line())
     if write_case is not None:
         base = case if case in bundled_cases() and not Path(case).exists() else str(
             Path(case).resolve())

@@ -124,6 +124,7 @@ def mobilize_command(
 ) -> None:
     """Mobilization stress and force: Janssen (eq 6.7 generalized) and FEM (Figs 6.16-6.21)."""
     from granucol import mobilization
+    from granucol.constitutive.k0_nc import calibration_fields
     from granucol.io import hold_folder
 
     if ctx.invoked_subcommand is not None:
@@ -146,7 +147,7 @@ def mobilize_command(
         fem_result = None
         if method in ("fem", "both"):
             fem_result = run_fem(c, control, contact, tolerance, as_json)
-            results["fem"] = fem_result.to_dict()
+            results["fem"] = {**fem_result.to_dict(), **calibration_fields(c)}  # k0_nc's R
             if getattr(fem_result, "held", True) is False:  # a load history: a physical answer
                 warn(f"{fem_result.message}; sigma_load = 0")
         regime = wall_regime(c)  # mu > tan(phi): warns on stderr; the JSON says which regime

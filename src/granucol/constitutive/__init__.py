@@ -10,7 +10,10 @@ Tension-positive Voigt stresses and strains (engineering shears), axisymmetric
   implicit closest-point return with the consistent tangent
 - :class:`ThesisCap` (``cap-thesis``): the Appendix B algorithm (explicit sub-steps, regula
   falsi, continuum tangent)
-- :func:`from_case` builds the model named by ``case.material.model``.
+- :func:`from_case` builds the model named by ``case.material.model``; with
+  ``material.k0_nc`` the cap's R is the one :mod:`.k0_nc` solves for that loading ratio
+  (:func:`case_calibration`, :class:`CapCalibration`)
+- :mod:`.oedometric`: loading and locked-in ratio of an oedometer, the study over nu_ur.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from typing import Any
 
 from granucol.constitutive.base import REGIME_NAMES, Material
 from granucol.constitutive.elastic import LinearElastic
+from granucol.constitutive.k0_nc import CapCalibration, case_calibration
 from granucol.constitutive.plasticity import (
     DruckerPrager,
     DruckerPragerCap,
@@ -35,11 +39,14 @@ __all__ = [
     "ThesisCap",
     "drucker_prager_constants",
     "from_case",
+    "CapCalibration",
+    "case_calibration",
 ]
 
 
 def from_case(case: Any, model: str | None = None) -> Material:
-    """The material of ``case.material`` (``model`` overrides ``case.material.model``)."""
+    """The material of ``case.material`` (``model`` overrides ``case.material.model``); a cap
+    with ``material.k0_nc`` set gets R from :func:`.k0_nc.case_calibration`."""
     from granucol.choices import MATERIAL_MODELS
     from granucol.errors import InputError
 
@@ -60,7 +67,10 @@ def from_case(case: Any, model: str | None = None) -> Material:
             f"must be > 0 for '{name}' (the cap meets the cone only if alpha > 0)",
             field="material.phi",
         )
-    cap = {"R": mat.cap.R, "W": mat.cap.W, "D": mat.cap.D, "X0": mat.cap.X0}
+    # material.k0_nc: the cap's R solved for the oedometric loading ratio (one place)
+    calibrated = case_calibration(mat) if name in ("cap", "cap-thesis") else None
+    R = calibrated.value if calibrated is not None else mat.cap.R
+    cap = {"R": R, "W": mat.cap.W, "D": mat.cap.D, "X0": mat.cap.X0}
     try:
         if name == "drucker-prager":
             return DruckerPrager(mat.E, mat.nu, alpha, k)

@@ -15,6 +15,11 @@ y = a0 + a1 x + a2 x^2 (4.1.2 (2)); then mu(x) = tau_w(x) / sigma_r(x)
 (0.36 in the thesis). Uncertainties: covariance of each regression and the
 delta method (the two regressions are independent measurements).
 
+The same radial regression gives the lateral stress ratio of the confined layer,
+K(x) = sigma_r(x) / x, and its average over the tested range (``K``, delta method): the
+oedometric loading ratio K0_nc that ``material.k0_nc`` calibrates the cap to
+(:mod:`granucol.identification.k0_nc`).
+
 CSV format (one row per sensor reading; more columns may follow)::
 
     axial_stress_MPa,sensor_depth_mm,sensor_radial_force_N,critical_tube_weight_N
@@ -102,6 +107,12 @@ class FrictionFit:
     shear_fit: PolyFit
     mu: Estimate  # average over the tested range
     x_range: tuple[float, float]
+    K: Estimate | None = None  # average sigma_r / sigma_z over the tested range
+
+    def K_of(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """K(x) = sigma_r(x) / x and its standard error (the radial regression's covariance)."""
+        x = np.asarray(x, dtype=float)
+        return self.radial_fit(x) / x, np.sqrt(self.radial_fit.variance(x)) / x
 
     def mu_of(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """mu(x) = tau_w(x) / sigma_r(x) and its standard error (delta method)."""
@@ -120,8 +131,13 @@ class FrictionFit:
     def to_dict(self) -> dict[str, Any]:
         grid = np.linspace(*self.x_range, 9)
         mu, se = self.mu_of(grid)
+        K, K_se = self.K_of(grid)
+        K_fields = {} if self.K is None else {
+            "K": self.K.value,
+            "K_of_axial_stress": {"axial_stress_MPa": grid, "K": K, "stderr": K_se}}
         return {
             "mu": self.mu.value,
+            **K_fields,
             "radial_stress_coefficients": self.radial_fit.coefficients,
             "wall_shear_coefficients": self.shear_fit.coefficients,
             "mu_of_axial_stress": {
@@ -136,6 +152,7 @@ class FrictionFit:
             "units": {"coefficients": "y[MPa] = a0 + a1 x[MPa] + a2 x[MPa]^2"},
             "uncertainty": {
                 "mu": self.mu.to_dict(),
+                **({} if self.K is None else {"K": self.K.to_dict()}),
                 "radial_stress_coefficients": {
                     "stderr": np.sqrt(np.diag(self.radial_fit.covariance)),
                     "method": "covariance",
@@ -213,7 +230,16 @@ def fit_friction(
     dof = min(radial_fit.dof, shear_fit.dof)
     mu = Estimate.normal(float(mu_grid.mean()), float(np.sqrt(var)), "delta method", dof=dof)
     return FrictionFit(x, radial, table["sensor_depth_mm"], tx, shear, radial_fit, shear_fit, mu,
-                       (lo, hi))
+                       (lo, hi), lateral_ratio(radial_fit, grid))
+
+
+def lateral_ratio(radial_fit: PolyFit, grid: np.ndarray) -> Estimate:
+    """The mean of K(x) = sigma_r(x) / x over ``grid`` (x > 0), delta method on the radial
+    regression (linear in its coefficients: exact)."""
+    g = (_vander(grid, radial_fit.coefficients.size) / grid[:, None]).mean(axis=0)
+    K = float(g @ radial_fit.coefficients)
+    se = float(np.sqrt(g @ radial_fit.covariance @ g))
+    return Estimate.normal(K, se, "delta method", dof=radial_fit.dof)
 
 
 def load_friction(path: str | Path, tube_radius: float, **kwargs: Any) -> FrictionFit:

@@ -13,6 +13,7 @@ material.nu         E and M, inverted eq 4.6                 triaxial + oedomete
 material.phi        Mohr-Coulomb envelope                    failure.csv
 material.cohesion   Mohr-Coulomb envelope (c >= 0)           failure.csv
 material.cap.W, D   eq 4.14 on the integrated air flow       flowmeter.csv
+material.k0_nc      average sigma_r / sigma_z (cap R for it)  friction.csv
 wall.mu             eq 4.1, average of mu(axial stress)      friction.csv
 material.unit_weight  eq 2.27 (dry density times g)          weight_volume.csv
 ==================  =======================================  ====================
@@ -51,6 +52,7 @@ class LabFit:
     cap_comparison: dict[str, Any] | None = None
     cap_from: str = "flowmeter"  # which W, D go into the case file
     dp_matching: str | None = None  # written to the case when chosen explicitly
+    k0_nc: Any = None  # k0_nc.K0ncStep: K of friction.csv and the cap's R for it
 
     def case_values(self) -> dict[str, tuple[Any, str, Estimate | None, str]]:
         """dotted key -> (TOML value, unit suffix, estimate, source file)."""
@@ -77,6 +79,9 @@ class LabFit:
             h = f["flowmeter"]
             out["material.cap.W"] = (h.W.value, "", h.W, FILES["flowmeter"])
             out["material.cap.D"] = (h.D.value, "1/MPa", h.D, FILES["flowmeter"])
+        if self.k0_nc is not None and self.k0_nc.calibration is not None:
+            out["material.k0_nc"] = (self.k0_nc.k0_nc.value, "", self.k0_nc.k0_nc,
+                                     self.k0_nc.source)
         if "friction" in f:
             out["wall.mu"] = (f["friction"].mu.value, "", f["friction"].mu, FILES["friction"])
         if self.dp_matching is not None:
@@ -94,6 +99,8 @@ class LabFit:
         if self.cap_calibration is not None:
             d["cap_calibration"] = self.cap_calibration.to_dict()
             d["cap_comparison"] = self.cap_comparison
+        if self.k0_nc is not None:
+            d["k0_nc"] = self.k0_nc.to_dict()
         d["cap_from"] = self.cap_from
         d["files"] = {name: str(self.folder / FILES[name]) for name in self.fits}
         values = self.case_values()
@@ -112,13 +119,16 @@ def fit_folder(
     n_bootstrap: int = 200,
     calibrate: Any = None,
     cap_from: str = "flowmeter",
+    base: Case | None = None,
 ) -> LabFit:
     """Fit every standard file present in ``folder`` (at least one must be).
 
     ``calibrate``: None, or a base case whose material supplies what the lab files
     do not (E, nu, phi, c, R, X0) for the cap calibration on ``oedometer.csv``; the
     fitted E, nu, phi, c are used where their files are present. ``cap_from``
-    ("flowmeter" or "oedometer") picks the W, D written to the case file.
+    ("flowmeter" or "oedometer") picks the W, D written to the case file. With
+    ``friction.csv`` the K0_nc step (:mod:`.k0_nc`) solves the cap's R for its K with the
+    fitted parameters, the others from ``base`` (default: the bundled reference case).
     """
     if cap_from not in ("flowmeter", "oedometer"):
         raise InputError(f"must be flowmeter or oedometer, got {cap_from!r}", field="cap_from")
@@ -152,7 +162,18 @@ def fit_folder(
     lab.cap_from = cap_from
     if calibrate is not None:
         _calibrate_cap(lab, calibrate)
+    if "friction" in lab.fits:
+        _k0_nc_step(lab, base or calibrate or load_case(), matching)
     return lab
+
+
+def _k0_nc_step(lab: LabFit, base: Case, matching: str) -> None:
+    from granucol.identification.k0_nc import step_for_case
+
+    names = {"material.E": "E", "material.nu": "nu", "material.phi": "phi",
+             "material.cohesion": "cohesion", "material.cap.W": "W", "material.cap.D": "D"}
+    fitted = {names[k]: v[0] for k, v in lab.case_values().items() if k in names}
+    lab.k0_nc = step_for_case(lab.fits["friction"].K, base, matching, **fitted)
 
 
 def _calibrate_cap(lab: LabFit, base_case: Case) -> None:

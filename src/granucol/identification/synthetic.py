@@ -14,7 +14,7 @@ Regenerate the shipped files (fixed seed)::
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +60,10 @@ def radial_stress_true(x: np.ndarray) -> np.ndarray:
     return 0.47 * x - 0.5 * x**2
 
 
-def friction(rng: np.random.Generator, scatter: float = 0.25) -> Columns:
-    """4 axial stress levels x 5 repetitions x 4 sensors (thesis 4.1.3)."""
+def friction(rng: np.random.Generator, scatter: float = 0.25,
+             radial_stress: Callable[[np.ndarray], np.ndarray] = radial_stress_true) -> Columns:
+    """4 axial stress levels x 5 repetitions x 4 sensors (thesis 4.1.3); ``radial_stress``
+    the generating sigma_r(sigma_z) (MPa)."""
     levels = np.array([0.04, 0.08, 0.12, 0.16])
     depths = np.array([10.0, 20.0, 30.0, 40.0])
     sensor_area = np.pi * (SENSOR_DIAMETER_MM / 2) ** 2
@@ -71,7 +73,7 @@ def friction(rng: np.random.Generator, scatter: float = 0.25) -> Columns:
         "critical_tube_weight_N", "test")}
     test = 0
     for x in levels:
-        sr = radial_stress_true(np.array(x))
+        sr = radial_stress(np.array(x))
         for _ in range(5):
             test += 1
             tau = TRUE["mu"] * sr * (1 + 0.08 * rng.standard_normal())
