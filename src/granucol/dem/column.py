@@ -192,10 +192,8 @@ class Column:
 
     # ------------------------------------------------------------- controls
     def _define_averages(self) -> None:
-        terms = ["c_ftube", "c_fbottom" if self.has_plane else "v_zero",
-                 "c_fplate" if self.has_plate else "v_zero",
-                 "c_fdisc" if self.has_disc else "v_zero", "c_ftotal"]
-        self.session(deck.averages(terms, self.output_every))
+        self.session(deck.averages(self.output_every, self.has_plane, self.has_plate,
+                                   self.has_disc))
 
     def _define_tube(self, velocity_mm_s: float) -> None:
         since = self.session.time if velocity_mm_s else 0.0
@@ -203,7 +201,7 @@ class Column:
 
     def set_tube_velocity(self, velocity_mm_s: float) -> None:
         """Move the tube along its axis (mm/s, + up); the wall contacts restart."""
-        self.session("unfix averages")
+        self.session(deck.averages_removed())
         self.session(deck.tube_removed(self.tube_velocity))
         self._define_tube(velocity_mm_s)
         self._define_averages()
@@ -214,8 +212,7 @@ class Column:
         """Take the bottom plane away (the column then hangs on the wall)."""
         if not self.has_plane:
             return
-        self.session("unfix averages")
-        self.session("uncompute fbottom")
+        self.session(deck.averages_removed())
         self.session("unfix bottom")
         self.has_plane = False
         self._define_averages()

@@ -73,16 +73,16 @@ def balance(ranks: int) -> str:
 
 
 def plane(p: DemParameters) -> str:
-    """The bottom: a flat wall at z = 0 and its force on the grains."""
+    """The bottom: a flat wall at z = 0 (its force on the grains ``f_bottom[4]``)."""
     return (
         f"fix bottom grains wall/gran granular {hooke(p, p.wall_friction)} zplane 0.0 NULL "
-        f"contacts\ncompute fbottom grains reduce sum f_bottom[4]\n"
+        f"contacts\n"
     )
 
 
 def tube(p: DemParameters, velocity_mm_s: float = 0.0, since: float = 0.0) -> str:
     """The tube of radius R, moving along its axis at ``velocity_mm_s`` (+ up) from the
-    simulated time ``since`` (s) on; its force on the grains ``c_ftube``."""
+    simulated time ``since`` (s) on; its force on each grain ``f_tube[2:4]``."""
     move = ""
     if velocity_mm_s:
         move = " move NULL NULL v_tube_z"
@@ -93,14 +93,13 @@ def tube(p: DemParameters, velocity_mm_s: float = 0.0, since: float = 0.0) -> st
         f"{head}region tube cylinder z 0 0 {p.radius * MM:.10g} INF INF side in{move} "
         f"units box\nfix tube grains wall/gran/region granular "
         f"{hooke(p, p.wall_friction)} region tube contacts\n"
-        f"compute ftube grains reduce sum f_tube[4]\n"
     )
 
 
 def tube_removed(velocity_mm_s: float) -> str:
     """Undo :func:`tube` (its wall contacts are lost)."""
     tail = "variable tube_z delete\n" if velocity_mm_s else ""
-    return f"uncompute ftube\nunfix tube\nregion tube delete\n{tail}"
+    return f"unfix tube\nregion tube delete\n{tail}"
 
 
 def id_ranges(ids: np.ndarray) -> str:
@@ -115,12 +114,11 @@ def id_ranges(ids: np.ndarray) -> str:
 
 
 def probes(top_ids: np.ndarray, bottom_ids: np.ndarray) -> str:
-    """Global quantities every sample reads, reduced over all ranks by LAMMPS: the total
-    force and kinetic energy of the grains, their weight and momentum (group functions),
+    """Global quantities every sample reads, reduced over all ranks by LAMMPS: the kinetic
+    energy of the grains, their weight and momentum (group functions),
     the mean heights of the marked top and bottom grains and of the plate, and the largest
     per-atom overlap ``d_overlap`` (filled by each rank for its own atoms)."""
     text = """
-compute ftotal grains reduce sum fz
 compute ke grains ke
 variable grain_mass equal mass(grains)
 variable grain_momentum equal vcm(grains,z)*mass(grains)
@@ -136,7 +134,27 @@ compute overlap all reduce max v_overlap
     return text
 
 
-def averages(terms: list[str], every: int, file: str | None = None) -> str:
-    """``fix averages``: the forces ``terms`` averaged over each output interval."""
+def averages(every: int, plane: bool, plate: bool, disc: bool, file: str | None = None) -> str:
+    """``fix averages``: the forces on the grains of the tube, the bottom plane, the plate
+    and the disc (``v_zero`` for what is not there) and the sum of all forces on them,
+    averaged over each output interval of ``every`` steps. The grains' forces are one
+    reduction per step (``compute fgrains``: one sum over the ranks for the three)."""
+    grains = "f_tube[4] f_bottom[4] fz" if plane else "f_tube[4] fz"
+    last = 3 if plane else 2
+    terms = [
+        "c_fgrains[1]",
+        "c_fgrains[2]" if plane else "v_zero",
+        "c_fplate" if plate else "v_zero",
+        "c_fdisc" if disc else "v_zero",
+        f"c_fgrains[{last}]",
+    ]
     out = f" file {file}" if file else ""
-    return f"fix averages all ave/time 1 {every} {every} {' '.join(terms)}{out}\n"
+    return (
+        f"compute fgrains grains reduce sum {grains}\n"
+        f"fix averages all ave/time 1 {every} {every} {' '.join(terms)}{out}\n"
+    )
+
+
+def averages_removed() -> str:
+    """Undo :func:`averages` (before a wall it reads is taken away or replaced)."""
+    return "unfix averages\nuncompute fgrains\n"
