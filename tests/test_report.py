@@ -129,7 +129,7 @@ def test_history_section_figures_decode_and_its_numbers_are_physical(report_file
     path, sections = report_file
     sec = _section(sections, "Mobilization after a load history")
     images = _section_images(path.read_text(encoding="utf-8"), sec.title)
-    assert len(images) == len(sec.figures) == 4
+    assert len(images) == len(sec.figures) == 6  # 4, the held-column map and the held column
     assert all(img.ndim == 3 and img.shape[0] > 100 and img.std() > 0.02 for img in images)
     assert "coarse" in sec.text and "3 to 5" in sec.text  # says the mesh is coarse, and the gap
     row = next(r for r in sec.rows if r.reference == "6.3.3")

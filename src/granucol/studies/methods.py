@@ -14,6 +14,7 @@ from typing import Any
 
 from granucol.dem import DEM_OUTPUT_UNITS
 from granucol.errors import InputError
+from granucol.studies.history_pair import HISTORY_MAP_OUTPUTS
 
 MOBILIZATION = {"sigma_load": "MPa", "force": "N"}
 
@@ -70,6 +71,14 @@ def _fem(case) -> dict[str, Any]:
                 result, "locked_in_wall_normal_force", math.nan))}
 
 
+def _history_map(case) -> dict[str, Any]:
+    """One cell of the held-column map (granucol.studies.history_pair): the FE history and
+    the slice model with the locked-in lateral stress, side by side."""
+    from granucol.studies.history_pair import history_pair
+
+    return history_pair(case)
+
+
 def _dem(case) -> dict[str, Any]:
     """One DEM mobilization (granucol.dem): the push in the case's ``loading.direction``
     (``up`` from the bottom with ``loading.support`` as the top weight, or ``down`` from the
@@ -103,6 +112,7 @@ METHODS: dict[str, StudyMethod | Callable[[Any], Mapping[str, Any]]] = {
                                      "newton_iterations": "1", "held": "1",
                                      "locked_in_wall_normal_force": "N"}),
     "dem": StudyMethod("dem", _dem, DEM_OUTPUT_UNITS, seed_key="dem.seed", check=_dem_check),
+    "history-map": StudyMethod("history-map", _history_map, HISTORY_MAP_OUTPUTS),
 }
 
 #: the units of every output some registered method declares (for callers that only

@@ -10,6 +10,9 @@ package builds on the test's own pieces (:mod:`..onset`, :mod:`..fem_result`,
   :mod:`.driver` (the stages before the push), :mod:`.push` (the platen driven to sliding)
   and :mod:`.results` (the result and its JSON)
 - :mod:`.janssen` Janssen's slice model of the same history (closed forms)
+- :mod:`.locked_in` the lateral stress of a confined slice after loading and unloading (the
+  cap's loading ratio, elastic unloading, the cone's bounds) and :mod:`.slices` the slice
+  model of the history with it (a free-bottom column held by the locked-in radial stress)
 """
 
 from granucol.mobilization.history.fem import (
@@ -18,6 +21,7 @@ from granucol.mobilization.history.fem import (
     history_mobilization,
 )
 from granucol.mobilization.history.janssen import JanssenHistory, janssen_history
+from granucol.mobilization.history.slices import SliceHistory, slice_history
 
-__all__ = ["HistoryMobilization", "JanssenHistory", "history_given", "history_mobilization",
-           "janssen_history"]
+__all__ = ["HistoryMobilization", "JanssenHistory", "SliceHistory", "history_given",
+           "history_mobilization", "janssen_history", "slice_history"]

@@ -47,7 +47,10 @@ the friction is proportional to :math:`\sigma_z`, which is zero at the free end,
 
 What holds a real (and a finite-element) column after the release is the radial stress
 locked in against the wall, :math:`\sigma_r \ne K\sigma_z` after unloading, which Janssen's
-:math:`\sigma_r = K\sigma_z` cannot represent; :mod:`granucol.mobilization.history.fem` computes it.
+:math:`\sigma_r = K\sigma_z` cannot represent; :mod:`granucol.mobilization.history.fem`
+computes it, and so does the slice model of :mod:`granucol.mobilization.history.slices`, whose
+lateral stress follows the cap's loading, elastic unloading and cone
+(:mod:`granucol.mobilization.history.locked_in`).
 """
 
 from __future__ import annotations
@@ -252,7 +255,8 @@ def janssen_history(case, K_unload: float | None = None, points: int = 401) -> J
         held, sigma_load = False, 0.0
         note = ("free bottom with weight or a stress left on top: no Janssen equilibrium "
                 "with sigma_z(L) = 0 (the friction vanishes with sigma_z at the free end), "
-                "the column falls out. The FE column can hang on its locked-in radial stress.")
+                "the column falls out. The FE column can hang on its locked-in radial stress "
+                "(and so can the slice model of granucol.mobilization.history.slices).")
     return JanssenHistory(
         z=z, sigma_loaded=loaded, sigma_residual=residual, sigma_r_residual=sigma_r,
         tau_residual=tau, z_star=z_star, preload=p, release_stress=p_rel,

@@ -147,4 +147,18 @@ class HistoryMobilization(Result):
         j = janssen_history(c)
         out["janssen_history"] = {k: v for k, v in j.to_dict().items()
                                   if not isinstance(v, np.ndarray)}
+        out["slice_history"] = _slice_history(c)
         return out
+
+
+def _slice_history(case) -> dict[str, Any]:
+    """The slice model with the locked-in lateral stress of the same history (its scalars
+    and stages; :mod:`granucol.mobilization.history.slices`), or why it has none."""
+    from granucol.errors import ConvergenceError, InputError
+    from granucol.mobilization.history.slices import slice_history
+
+    try:
+        s = slice_history(case).to_dict()
+    except (ConvergenceError, InputError) as exc:
+        return {"method": "slices", "error": str(exc)}
+    return {k: v for k, v in s.items() if k not in ("z", "profiles")}

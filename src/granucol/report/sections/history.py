@@ -3,7 +3,9 @@
 The support stress of the thesis's model (section 3.6.3) is replaced by a history a user can
 state (:mod:`granucol.mobilization.history`): the FE column is preloaded from the top,
 released, then pushed with the support model or with its bottom taken away. All numbers come from
-:func:`granucol.report.sections.history_data.section_data` in this run, on coarse meshes.
+:func:`granucol.report.sections.history_data.section_data` in this run, on coarse meshes; the
+held column (:mod:`.history_held`) is computed in this run too, its map is the stored one
+(:func:`granucol.studies.history_map.stored_map`).
 """
 
 from __future__ import annotations
@@ -92,8 +94,9 @@ def _text(case: Case, n: dict, preloads, mesh, release_words: str, shown_release
         f"After {release_words} the largest locked-in wall normal force is "
         + ", ".join(f"{m} {n['locked_max'][m]:.1e} N" for m in models)
         + (": nothing stays locked in for these models (the elastic column unloads along its "
-           "loading ratio, the cap column detaches from the wall because its confined lateral "
-           "ratio is below the elastic unloading ratio)" if n["nothing_locked"] else "")
+           "loading ratio; the cap's elastic unloading ratio nu / (1 - nu) exceeds its loading "
+           "ratio, so its stress path meets the cone, ratio 0.2486, and unloads to zero)"
+           if n["nothing_locked"] else "")
         + (f"; the cap's plastic volumetric strain stays (up to "
            f"{fmt(n['plastic']['cap'], 3)})" if "cap" in models else "") + ".",
         "With a free bottom: "
@@ -202,6 +205,13 @@ def history_section(case: Case, quick: bool = False) -> Section:
         (f"sigma_load / Janssen: support model, after a history, and the measured "
          f"{low:g}-{high:g} x", hplots.support_model_comparison(values, n["janssen"],
                                                                (low, high)))]
+    from granucol.report.sections.history_held import held_data, held_part
+    from granucol.studies.history_map import stored_map
+
+    text, tables, figures = held_part(held_data(case, mesh), stored_map())
+    sec.text += text
+    sec.tables += tables
+    sec.figures += figures
     failures = sweep["failures"] + (shown["failures"] if shown is not sweep else [])
     if failures:
         sec.text += " Runs that did not converge (left out): " + "; ".join(
