@@ -157,9 +157,16 @@ class MaterialSection(_Section):
 
 
 class Wall(_Section):
-    """Coulomb wall friction coefficient mu (eq 2.1)."""
+    """Coulomb wall friction coefficient mu (eq 2.1) and the dilation of the sheared layer.
+
+    ``dilation_angle`` psi (deg) and ``dilation_limit`` Delta r (mm): where the wall slips,
+    the layer at the wall dilates by tan(psi) |slip| up to Delta r, which the rigid tube
+    prevents (docs/fem.md, "dilating wall"); both 0 (the default): no dilation.
+    """
 
     mu: NonNegativeNumber
+    dilation_angle: Annotated[Angle, Field(ge=0, lt=90)] = 0.0
+    dilation_limit: Annotated[Length, Field(ge=0)] = 0.0
 
 
 class Loading(_Section):

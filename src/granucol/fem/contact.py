@@ -26,7 +26,9 @@ hysteresis band (active-set ping-pong); a slipping node keeps its direction
 within the increment, and a converged slip along its own friction force is
 sent back through stick; a wall node whose u_z is held by a platen or
 support carries no friction (its axial reaction belongs to the face), and
-one whose u_r is held by a rough face stays closed.
+one whose u_r is held by a rough face stays closed. A dilating wall
+(:mod:`granucol.fem.dilation`) adds the layer's dilation to the gap: a closed node's
+constraint is ``u_r = -g_dil`` and the opening test ``lambda_n + c (u_r + g_dil) <= 0``.
 
 :class:`PenaltyCoulomb` (as ABAQUS's): lambda_n = k_n <u_r>, elastic stick
 with stiffness k_t = k_n and the return map |lambda_t| <= mu lambda_n.
@@ -40,7 +42,9 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from granucol.fem import dilation
 from granucol.fem.state import OPEN, SLIP, STICK, SolverState
+from granucol.fem.wall_slots import column_slots, csr_position, row_slots
 
 if TYPE_CHECKING:
     from granucol.fem.assembly import Assembler
@@ -113,6 +117,11 @@ class ContactLaw(Protocol):
         ``early``: the same within the iterations of a creeping Newton (see
         ``SolverOptions.early_reversal``)."""
 
+    def complete_step(self, du: np.ndarray, u: np.ndarray, wset: WallSet,
+                      start: SolverState) -> np.ndarray:  # fmt: skip
+        """The Newton step ``du`` of the free dofs and the constraints' targets completed by
+        the constraints that move with free dofs (a dilating wall; else ``du`` itself)."""
+
     def forces(self, u: np.ndarray, g: np.ndarray, wset: WallSet,
                start: SolverState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
         """lambda_n, lambda_t and the status of the converged iterate."""
@@ -138,6 +147,9 @@ class _Coulomb:
         if c == self.c and chatter_tol == self.chatter_tol:
             return self
         return dataclasses.replace(self, c=float(c), chatter_tol=float(chatter_tol))
+
+    def complete_step(self, du, u, wset, start):
+        return du
 
     def initial_set(self, start: SolverState) -> WallSet:
         return WallSet(status=start.status.copy(),
@@ -196,13 +208,31 @@ class ExactCoulomb(_Coulomb):
 
     ``slot_r``, ``slot_z``, ``slot_owner``: the CSR positions of the u_r and
     u_z rows of each wall node (identical column lists) and the node they
-    belong to, for the slip rows' combination. With no wall (``wall=None``,
-    no nodes) every set operation is empty: the law is then no contact at all.
+    belong to, for the slip rows' combination; ``col_r``, ``col_z``, ``col_owner`` the
+    same for the u_r and u_z columns (a dilating wall's elimination of u_r). With no wall
+    (``wall=None``, no nodes) every set operation is empty: the law is then no contact at all.
     """
 
     slot_r: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, np.int64))
     slot_z: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, np.int64))
     slot_owner: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, np.int64))
+    col_r: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, np.int64))
+    col_z: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, np.int64))
+    col_owner: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0, np.int64))
+
+    @property
+    def dilating(self) -> bool:
+        return self.wall is not None and self.wall.dilating
+
+    def dilation(self, uz: np.ndarray, wset: WallSet,
+                 start: SolverState) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+        """g_dil and d g_dil / d u_z per wall node at the wall u_z values ``uz``."""
+        return dilation.gap(self.wall, self.dofs, uz, start, wset)
+
+    def _slope(self, u: np.ndarray, wset: WallSet, start: SolverState) -> np.ndarray:
+        """g' of the nodes whose u_r constraint moves with their free u_z (0 elsewhere)."""
+        slope = self.dilation(u[self.dofs.wz], wset, start)[1]
+        return np.where(dilation.coupled(self.dofs, wset), slope, 0.0)
 
     def wall_forces(self, g: np.ndarray, wset: WallSet) -> tuple[np.ndarray, np.ndarray]:
         """lambda_n, lambda_t of the set: the reactions of its constraints, slip at phi."""
@@ -226,6 +256,10 @@ class ExactCoulomb(_Coulomb):
         tol = self.chatter_tol * f_scale * np.where(wset.flips >= 3, 1e3, 1.0)
         s = u[d.wz] - start.u[d.wz]
         pn = lam_n + c * u[d.wr]
+        if self.dilating:  # the gap is -u_r - g_dil; a closed node's violation of u_r =
+            # -g_dil is the linearization error of g_dil (the step closes it), not a gap
+            g_dil = self.dilation(u[d.wz], wset, start)[0]
+            pn = np.where(status != OPEN, lam_n, lam_n + c * (u[d.wr] + g_dil))
         # normal: hysteresis of tol around the switch
         open_now = np.where(status != OPEN, pn < -tol, pn <= tol) & d.normal_free
         xi = lam_t - c * s
@@ -250,6 +284,10 @@ class ExactCoulomb(_Coulomb):
         mask[d.wz[stick]] = True
         target[d.wr[closed & d.normal_free]] = 0.0
         target[d.wz[stick]] = start.u[d.wz[stick]]
+        if self.dilating:  # u_r = -g_dil at the slip of the targets (a platen's for corners)
+            g = self.dilation(target[d.wz], wset, start)[0]
+            pressed = closed & d.normal_free
+            target[d.wr[pressed]] = -g[pressed]
 
     def _slipping(self, wset: WallSet) -> np.ndarray:
         return np.flatnonzero((wset.status == SLIP) & self.dofs.tangent_free)
@@ -272,6 +310,14 @@ class ExactCoulomb(_Coulomb):
         coef[slip] = wset.sigma[slip] * dphi[slip]
         sel = coef[self.slot_owner] != 0.0
         data[self.slot_z[sel]] += coef[self.slot_owner[sel]] * data[self.slot_r[sel]]
+        if self.dilating:  # u_r = -g_dil(u_z) eliminated: after the row combination
+            dilation.couple_columns(data, self.col_r, self.col_z, self.col_owner,
+                                    self._slope(u, wset, start))  # fmt: skip
+
+    def complete_step(self, du, u, wset, start):
+        if not self.dilating:
+            return du
+        return dilation.complete_step(du, self.dofs, self._slope(u, wset, start))
 
     def reverse(self, u, wset, start, early=False):
         """Slipping nodes that move along their friction force (sigma s > 0) go to stick.
@@ -363,37 +409,15 @@ class PenaltyCoulomb(_Coulomb):
         return self._with_corners(lam_n, lam_t, status, u, start)
 
 
-def _csr_position(asm: Assembler, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    indptr, indices = asm._indptr, asm._indices
-    out = np.empty(rows.size, dtype=np.int64)
-    for k, (r, c) in enumerate(zip(rows, cols, strict=True)):
-        a, b = indptr[r], indptr[r + 1]
-        out[k] = a + int(np.searchsorted(indices[a:b], c))
-    return out
-
-
-def _row_slots(asm: Assembler, nodes: np.ndarray) -> tuple[np.ndarray, ...]:
-    """CSR positions of the u_r and u_z rows of each node and their owner index."""
-    indptr = asm._indptr
-    rs, zs, owner = [], [], []
-    for k, n in enumerate(nodes):
-        a0, a1 = indptr[2 * n], indptr[2 * n + 1]
-        b0, b1 = indptr[2 * n + 1], indptr[2 * n + 2]
-        if a1 - a0 != b1 - b0:  # pragma: no cover - pattern invariant
-            raise AssertionError("u_r and u_z rows of a node differ in pattern")
-        rs.append(np.arange(a0, a1))
-        zs.append(np.arange(b0, b1))
-        owner.append(np.full(a1 - a0, k))
-    if not rs:
-        return tuple(np.zeros(0, dtype=np.int64) for _ in range(3))
-    return np.concatenate(rs), np.concatenate(zs), np.concatenate(owner)
-
-
 def contact_law(wall: WallContact | None, dofs: WallDofs, c: float, asm: Assembler,
                 diag_pos: np.ndarray) -> ContactLaw:  # fmt: skip
     """The law of ``wall`` on ``dofs`` with scaling ``c`` (no wall: exact over no nodes)."""
     if wall is not None and wall.method == "penalty":
-        return PenaltyCoulomb(wall, dofs, c, entry_zr=_csr_position(asm, dofs.wz, dofs.wr),
+        return PenaltyCoulomb(wall, dofs, c, entry_zr=csr_position(asm, dofs.wz, dofs.wr),
                               diag_pos=diag_pos)  # fmt: skip
-    slot_r, slot_z, owner = _row_slots(asm, dofs.nodes)
-    return ExactCoulomb(wall, dofs, c, slot_r=slot_r, slot_z=slot_z, slot_owner=owner)
+    slot_r, slot_z, owner = row_slots(asm, dofs.nodes)
+    law = ExactCoulomb(wall, dofs, c, slot_r=slot_r, slot_z=slot_z, slot_owner=owner)
+    if wall is None or not wall.dilating:
+        return law
+    col_r, col_z, col_owner = column_slots(asm, dofs.nodes)
+    return dataclasses.replace(law, col_r=col_r, col_z=col_z, col_owner=col_owner)

@@ -209,6 +209,7 @@ def _newton(system: System, opts: SolverOptions, start: SolverState, t: float,
         K = system.stiffness(ev.tangent, opts)
         law.add_tangent(K.data, u, ev.g, wset, start)
         du = solve_linear(system, K, lin, symmetric=not np.any(wset.status == SLIP))
+        du = law.complete_step(du, u, wset, start)  # constraints that move with free dofs
 
         def trial(a: float, u=u, du=du, wset=wset) -> tuple[float, Any]:
             # the full step (taken most often) with its tangent; backtracked points with
@@ -254,5 +255,6 @@ def _finish(law: ContactLaw, u: np.ndarray, ev: Evaluation, wset: WallSet, start
         dt=t - start.t,
         c_scale=law.c,
         k_scale=k,
+        sliding=(0.0 if start.sliding is None else start.sliding) + np.abs(s),
     )
     return Increment(state, it, residuals, ev.g)

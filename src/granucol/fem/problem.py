@@ -85,11 +85,19 @@ class WallContact:
     no penetration, exact stick) or ``"penalty"`` (ABAQUS-like penalty
     contact with elastic slip; ``penalty`` scales the contact stiffness
     relative to the stiffness of the wall nodes).
+
+    ``dilation_angle`` psi (deg) and ``dilation_limit`` Delta r (mm): a dilating wall
+    (exact contact only). Where a wall node slips, the sheared layer at the wall thickens by
+    ``min(tan(psi) |s|, Delta r)``, s the node's net slip since the start of the run; the
+    rigid tube does not give way, so the column's boundary is pushed in by that much
+    (:mod:`granucol.fem.dilation`). Either 0: no dilation, the plain Signorini condition.
     """
 
     mu: float | MuFunction = 0.0
     method: Literal["exact", "penalty"] = "exact"
     penalty: float = 1.0e3
+    dilation_angle: float = 0.0
+    dilation_limit: float = 0.0
 
     def __post_init__(self) -> None:
         if self.method not in ("exact", "penalty"):
@@ -98,6 +106,17 @@ class WallContact:
             raise ValueError("mu must be >= 0")
         if self.penalty <= 0:
             raise ValueError("penalty factor must be > 0")
+        if not 0 <= self.dilation_angle < 90:
+            raise ValueError(f"dilation_angle must lie in [0, 90) deg, got {self.dilation_angle:g}")
+        if not 0 <= self.dilation_limit < float("inf"):
+            raise ValueError(f"dilation_limit must be finite and >= 0, got {self.dilation_limit:g}")
+        if self.dilating and self.method != "exact":
+            raise ValueError("a dilating wall needs the exact contact (method='exact')")
+
+    @property
+    def dilating(self) -> bool:
+        """Whether slip dilates the wall layer (psi > 0 and Delta r > 0)."""
+        return self.dilation_angle > 0 and self.dilation_limit > 0
 
     def friction(self, pressure: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """mu(p) and d mu / d p at the given pressures."""

@@ -53,10 +53,17 @@ def mesh_from_case(case: Any, length: float, default: tuple[int, int]) -> Mesh:
     )
 
 
-def _wall(case: Any, method: str) -> WallContact:
+def wall_of(case: Any, method: str) -> WallContact:
+    """The tube wall of the case: ``wall.mu``, and ``wall.dilation_angle`` /
+    ``wall.dilation_limit`` (a dilating wall, exact contact only)."""
     if method not in ("exact", "penalty"):
         raise InputError(f"must be exact or penalty, got {method!r}", field="contact")
-    return WallContact(mu=case.wall.mu, method=method)  # type: ignore[arg-type]
+    w = case.wall
+    dilation = {"dilation_angle": w.dilation_angle, "dilation_limit": w.dilation_limit}
+    if w.dilation_angle > 0 and w.dilation_limit > 0 and method != "exact":
+        raise InputError("a dilating wall needs the exact contact, got --contact penalty",
+                         field="wall.dilation_angle")
+    return WallContact(mu=w.mu, method=method, **dilation)  # type: ignore[arg-type]
 
 
 def material_of(case: Any, model: str | None = None) -> Any:
@@ -86,7 +93,7 @@ def long_column(
     problem = Problem(
         mesh=mesh,
         material=LinearElastic(case.material.E, case.material.nu),
-        wall=_wall(case, contact),
+        wall=wall_of(case, contact),
         top=Face.traction(case.loading.surcharge, rough=top_rough),
         bottom=Face.support(),
         body_force=case.material.unit_weight,
@@ -115,7 +122,7 @@ def uniaxial_strain(
     problem = Problem(
         mesh=mesh,
         material=material,
-        wall=_wall(case, contact),
+        wall=wall_of(case, contact),
         top=Face.platen(displacement, rough=top_rough),
         bottom=Face.support(),
         body_force=case.material.unit_weight,

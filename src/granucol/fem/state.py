@@ -152,6 +152,10 @@ class SolverState:
     # next stage of a load history keeps the same values.
     c_scale: float = 0.0
     k_scale: float = 0.0
+    # per wall node the sliding distance along the wall so far (mm): the sum over the
+    # converged increments of |u_z(end) - u_z(start)| (a dilating wall's slip,
+    # granucol.fem.dilation); None where a state was saved without it (zeros)
+    sliding: np.ndarray | None = None
 
     def copy(self) -> SolverState:
         return SolverState(
@@ -167,6 +171,7 @@ class SolverState:
             self.dt,
             self.c_scale,
             self.k_scale,
+            None if self.sliding is None else self.sliding.copy(),
         )
 
     def arrays(self) -> dict[str, np.ndarray]:
@@ -183,6 +188,7 @@ class SolverState:
             "dt": np.array(self.dt),
             "c_scale": np.array(self.c_scale),
             "k_scale": np.array(self.k_scale),
+            **({} if self.sliding is None else {"sliding": self.sliding}),
         }
 
     @classmethod
@@ -200,6 +206,7 @@ class SolverState:
             float(d["dt"]),
             float(d["c_scale"]) if "c_scale" in d else 0.0,
             float(d["k_scale"]) if "k_scale" in d else 0.0,
+            np.array(d["sliding"]) if "sliding" in d else None,
         )
 
 

@@ -249,6 +249,7 @@ class System:
             slip=np.zeros(nw),
             c_scale=self.c_scale if scaled else 0.0,
             k_scale=self.k_scale if scaled else 0.0,
+            sliding=np.zeros(nw),
         )
 
     # ------------------------------------------------------------- evaluation

@@ -26,6 +26,11 @@ it uses the closed forms.
 The package: :mod:`~granucol.janssen.formulas` (closed forms, K rules, wall regime),
 :mod:`~granucol.janssen.column` (:class:`JanssenColumn`, spring design, the case API),
 :mod:`~granucol.janssen.bounds` (:func:`mobilization_bounds`).
+
+A dilating wall (``wall.dilation_angle``, ``wall.dilation_limit``) raises the wall normal
+stress at failure by Delta sigma_r = 4 G Delta r / D (:func:`icp_stress_rise`), sigma_r =
+K sigma_z + Delta sigma_r in the slice equilibrium of the push
+(:func:`mobilization_stress`'s ``wall_stress_rise``).
 """
 
 from __future__ import annotations
@@ -45,7 +50,10 @@ from granucol.janssen.formulas import (
     Direction,
     WallRegime,
     compressed_length,
+    cylinder_stress_rise,
     decay_rate,
+    dilation_stress_rise,
+    icp_stress_rise,
     k_value,
     mobilization_stress,
     overflow_field,
@@ -66,7 +74,10 @@ __all__ = [
     "WallRegime",
     "column_from_case",
     "compressed_length",
+    "cylinder_stress_rise",
     "decay_rate",
+    "dilation_stress_rise",
+    "icp_stress_rise",
     "k_value",
     "mobilization_bounds",
     "mobilization_stress",

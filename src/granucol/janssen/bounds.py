@@ -32,6 +32,7 @@ def mobilization_bounds(
     K_rule: str | None = None,
     nu: float | None = None,
     direction: Direction = "down",
+    wall_stress_rise: float = 0.0,
 ) -> MobilizationBounds:
     """Min and max mobilization stress for mu and K (or phi with a K rule) in ranges.
 
@@ -39,6 +40,11 @@ def mobilization_bounds(
     The stress depends on mu and K only through a = 2 mu K / R and is
     monotonic in a only for gamma = 0, so the extremes are found on a grid of
     the parameter box refined by a bounded scalar search along a.
+
+    A dilating wall's ``wall_stress_rise`` adds (Delta sigma_r / K)(e^{aL} - 1), which
+    depends on K itself, not only on mu K: the extremes are then those of the grid (41 x 41,
+    the box's corners included; weightless, sigma_load increases with mu and K, so they lie
+    at the corners).
     """
     mu_lo, mu_hi = sorted(mu_range)
     if mu_lo < 0:
@@ -71,20 +77,27 @@ def mobilization_bounds(
 
     def value(mu: float, K: float) -> float:
         try:
-            return mobilization_stress(support, unit_weight, K, mu, radius, length, direction)
+            return mobilization_stress(support, unit_weight, K, mu, radius, length, direction,
+                                       wall_stress_rise=wall_stress_rise)  # fmt: skip
         except InputError as exc:  # mu and K come from the ranges here: name the range
             field = range_fields.get(exc.field or "", exc.field)
             raise InputError(exc.message, field=field) from None
 
+    values = np.array([value(m, k) for m, k, _ in params])
+    out = {label: _extreme(value, params, values, label, refine=not wall_stress_rise)
+           for label in ("min", "max")}  # fmt: skip
+    return MobilizationBounds(out["min"][0], out["max"][0], out["min"][1], out["max"][1])
+
+
+def _extreme(value, params: list, values: np.ndarray, label: str,
+             refine: bool) -> tuple[float, dict[str, float]]:  # fmt: skip
+    """The least or greatest value of the grid, refined along the product mu K."""
     from scipy.optimize import minimize_scalar  # here, not at import: keeps start-up fast
 
-    values = np.array([value(m, k) for m, k, _ in params])
-    out = {}
-    for label, pick in (("min", np.argmin), ("max", np.argmax)):
-        i = int(pick(values))
-        m, k, p = params[i]
-        best = float(values[i])
-        # refine along the product mu K inside the admissible range of products
+    i = int(np.argmin(values) if label == "min" else np.argmax(values))
+    m, k, p = params[i]
+    best = float(values[i])
+    if refine:  # along the product mu K inside the admissible range of products
         products = np.array([mm * kk for mm, kk, _ in params])
         sign = 1.0 if label == "min" else -1.0
         res = minimize_scalar(
@@ -96,8 +109,7 @@ def mobilization_bounds(
         if sign * res.fun < sign * best:
             best = sign * float(res.fun)
             k = float(res.x) / m if m > 0 else k
-        at = {"mu": float(m), "K": float(k)}
-        if p is not None:
-            at["phi_deg"] = math.degrees(p)
-        out[label] = (best, at)
-    return MobilizationBounds(out["min"][0], out["max"][0], out["min"][1], out["max"][1])
+    at = {"mu": float(m), "K": float(k)}
+    if p is not None:
+        at["phi_deg"] = math.degrees(p)
+    return best, at

@@ -14,6 +14,7 @@ from granucol.janssen.formulas import (
     ArrayLike,
     Direction,
     compressed_length,
+    dilation_stress_rise,
     k_value,
     mobilization_stress,
     sigma_z,
@@ -29,12 +30,19 @@ class JanssenColumn:
     function of the wall normal stress sigma_r (MPa). Constant values use the
     closed forms; any function switches to integrating the slice ODE with
     scipy's DOP853 (rtol 1e-12).
+
+    ``wall_stress_rise`` Delta sigma_r (MPa): a dilating wall's rise of the wall normal
+    stress at failure, sigma_r = K sigma_z + Delta sigma_r where the push mobilizes the
+    wall (:meth:`mobilization_stress`, :meth:`mobilization_profile`, and the spring design,
+    which is the push's limit state); the profiles under a surcharge (:meth:`sigma_z`) do
+    not dilate.
     """
 
     radius: float
     K: float | Callable[[np.ndarray], np.ndarray]
     mu: float | Callable[[np.ndarray], np.ndarray]
     unit_weight: float = 0.0
+    wall_stress_rise: float = 0.0
 
     @property
     def is_constant(self) -> bool:
@@ -54,16 +62,17 @@ class JanssenColumn:
         return np.broadcast_to(value, s.shape).astype(float)
 
     # slice equilibrium, eq 2.10 with eq 2.11 and Coulomb friction
-    def _rhs(self, sign: float) -> Callable[[float, np.ndarray], np.ndarray]:
+    def _rhs(self, sign: float, rise: float = 0.0) -> Callable[[float, np.ndarray], np.ndarray]:
         def rhs(z: float, s: np.ndarray) -> np.ndarray:
             K = float(self.K_at(z))
-            sr = K * s
+            sr = K * s + rise if rise else K * s
             mu = self.mu_at(sr)
             return self.unit_weight - sign * 2.0 / self.radius * mu * sr
 
         return rhs
 
-    def _integrate(self, z_start: float, value: float, z_eval: np.ndarray, sign: float):
+    def _integrate(self, z_start: float, value: float, z_eval: np.ndarray, sign: float,
+                   rise: float = 0.0):  # fmt: skip
         z_eval = np.asarray(z_eval, dtype=float)
         if z_eval.size == 0:
             return z_eval.copy()
@@ -75,7 +84,7 @@ class JanssenColumn:
 
         scale = max(abs(value), self.unit_weight * self.radius, 1e-300)
         solution = solve_ivp(
-            self._rhs(sign),
+            self._rhs(sign, rise),
             (z_start, z_end),
             [value],
             method="DOP853",
@@ -91,11 +100,20 @@ class JanssenColumn:
 
     def sigma_z(self, z: ArrayLike, surcharge: float, direction: Direction = "down") -> np.ndarray:
         """Axial stress under a top stress; ``up`` reverses the wall friction."""
+        return self._sigma_z(z, surcharge, direction, 0.0)
+
+    def _sigma_z(self, z: ArrayLike, surcharge: float, direction: Direction,
+                 rise: float) -> np.ndarray:  # fmt: skip
+        """sigma_z with sigma_r = K sigma_z + ``rise`` at the wall (down: the closed form
+        with the weight gamma - 2 mu rise / R)."""
         z = np.asarray(z, dtype=float)
         if self.is_constant and direction == "down":
-            return sigma_z(z, surcharge, self.unit_weight, self.K, self.mu, self.radius)
+            gamma = self.unit_weight
+            if rise:
+                gamma = gamma - 2.0 * self.mu * rise / self.radius
+            return sigma_z(z, surcharge, gamma, self.K, self.mu, self.radius)
         sign = 1.0 if direction == "down" else -1.0
-        flat = self._integrate(0.0, surcharge, z.ravel(), sign)
+        flat = self._integrate(0.0, surcharge, z.ravel(), sign, rise)
         return flat.reshape(z.shape)
 
     def sigma_r(self, z: ArrayLike, surcharge: float, direction: Direction = "down") -> np.ndarray:
@@ -109,23 +127,25 @@ class JanssenColumn:
         self, support: float, length: float, direction: Direction = "down"
     ) -> float:
         """Loading-end stress that mobilizes the column (eq 6.7 generalized)."""
+        rise = self.wall_stress_rise
         if self.is_constant:
-            return mobilization_stress(
-                support, self.unit_weight, self.K, self.mu, self.radius, length, direction
-            )
+            return mobilization_stress(support, self.unit_weight, self.K, self.mu,
+                                       self.radius, length, direction,
+                                       wall_stress_rise=rise)  # fmt: skip
         if direction == "down":  # sigma_z(L) = support; integrate from the bottom up
-            return float(self._integrate(length, support, np.array([0.0]), 1.0)[0])
-        return float(self._integrate(0.0, support, np.array([length]), -1.0)[0])
+            return float(self._integrate(length, support, np.array([0.0]), 1.0, rise)[0])
+        return float(self._integrate(0.0, support, np.array([length]), -1.0, rise)[0])
 
     def mobilization_profile(
         self, z: ArrayLike, support: float, length: float, direction: Direction = "down"
     ) -> np.ndarray:
         """sigma_z(z) in the column at the onset of mobilization."""
         z = np.asarray(z, dtype=float)
+        rise = self.wall_stress_rise
         if direction == "down":
             load = self.mobilization_stress(support, length, "down")
-            return self.sigma_z(z, load, "down")
-        return self.sigma_z(z, support, "up")
+            return self._sigma_z(z, load, "down", rise)
+        return self._sigma_z(z, support, "up", rise)
 
     def spring_design(
         self, min_stress: float, length: float, safety_factor: float = 1.0
@@ -237,11 +257,15 @@ def spring_design(
 
 
 # ------------------------------------------------------------------ case API
-def column_from_case(case) -> JanssenColumn:
-    """The constant-K, constant-mu Janssen column of a :class:`granucol.cases.Case`."""
+def column_from_case(case, dilation: bool = False) -> JanssenColumn:
+    """The constant-K, constant-mu Janssen column of a :class:`granucol.cases.Case`;
+    ``dilation``: with the wall stress rise of its dilating wall
+    (:func:`~granucol.janssen.formulas.dilation_stress_rise`, 0 where it does not dilate)."""
     K = k_value(case.janssen.K, nu=case.material.nu, phi_rad=case.material.phi_rad,
                 mu=case.wall.mu)
-    return JanssenColumn(case.column.radius, K, case.wall.mu, case.material.unit_weight)
+    rise = dilation_stress_rise(case) if dilation else 0.0
+    return JanssenColumn(case.column.radius, K, case.wall.mu, case.material.unit_weight,
+                         wall_stress_rise=rise)  # fmt: skip
 
 
 def profile_values(case, z: ArrayLike | None = None, points: int = 101) -> dict[str, Any]:

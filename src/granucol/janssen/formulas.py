@@ -197,6 +197,7 @@ def mobilization_stress(
     radius: float,
     length: float,
     direction: Direction = "down",
+    wall_stress_rise: float = 0.0,
 ) -> float:
     """Stress at the loading end that mobilizes the column (eq 6.7, with weight).
 
@@ -216,6 +217,17 @@ def mobilization_stress(
         sigma_load = sigma_sup e^{aL} + gamma (e^{aL} - 1) / a.
 
     A negative ``down`` result means the column slides under its own weight.
+
+    ``wall_stress_rise`` Delta sigma_r (MPa, >= 0): a dilating wall (:func:`icp_stress_rise`)
+    whose normal stress at failure is sigma_r = K sigma_z + Delta sigma_r. The slice
+    equilibrium d sigma_z / dz = gamma -+ (2 mu / R)(K sigma_z + Delta sigma_r) is the same
+    linear ODE with the weight gamma -+ 2 mu Delta sigma_r / R, so both directions gain
+
+        2 mu Delta sigma_r / R (e^{aL} - 1) / a = (Delta sigma_r / K)(e^{aL} - 1),
+
+    i.e. sigma_load = (sigma_sup + Delta sigma_r / K) exp(2 mu K L / R) - Delta sigma_r / K
+    -+ the weight's term: the column is pushed as if its support were larger by
+    Delta sigma_r / K, less that stress at the loaded end.
     """
     a = decay_rate(K, mu, radius)
     if a * length > MAX_EXPONENT:
@@ -227,11 +239,51 @@ def mobilization_stress(
         )
     growth = math.exp(a * length)
     weight_term = unit_weight * (length if a == 0 else math.expm1(a * length) / a)
-    if direction == "down":
-        return support * growth - weight_term
-    if direction == "up":
-        return support * growth + weight_term
-    raise InputError(f"must be 'down' or 'up', got {direction!r}", field="loading.direction")
+    if direction not in ("down", "up"):
+        raise InputError(f"must be 'down' or 'up', got {direction!r}",
+                         field="loading.direction")
+    value = support * growth + (-weight_term if direction == "down" else weight_term)
+    if wall_stress_rise:
+        integral = length if a == 0 else math.expm1(a * length) / a
+        value += 2.0 * mu * wall_stress_rise / radius * integral
+    return value
+
+
+def icp_stress_rise(E: float, nu: float, radius: float, delta_r: float) -> float:
+    """Delta sigma_r = 4 G Delta r / D (MPa): the ICP design method's rise of the radial
+    stress at failure on a pile shaft whose interface dilates by Delta r (Lehane, Jardine,
+    Bond & Frank 1993; Jardine et al. 2005), G = E / (2 (1 + nu)), D = 2 R. It is the
+    stiffness of a cylindrical cavity in an infinite elastic medium (sigma_r = 2 G u / R);
+    :func:`cylinder_stress_rise` gives the solid column's own."""
+    return 4.0 * E / (2.0 * (1.0 + nu)) * delta_r / (2.0 * radius)
+
+
+def cylinder_stress_rise(E: float, nu: float, radius: float, delta_r: float,
+                         axial: Literal["stress", "strain"] = "stress") -> float:  # fmt: skip
+    """The radial stress rise (MPa) of a solid elastic cylinder of radius R whose boundary a
+    rigid tube pushes in by Delta r uniformly (u_r = -Delta r r / R, eps_r = eps_theta =
+    -Delta r / R).
+
+    ``axial = "stress"``, sigma_z unchanged (the slice model's sigma_r = K sigma_z +
+    Delta sigma_r at a given sigma_z): E Delta r / ((1 - nu) R), (1 + nu) / (1 - nu) times
+    :func:`icp_stress_rise`. ``"strain"``, eps_z = 0 (a column held between platens):
+    2 (lambda + G) Delta r / R, 1 / (1 - 2 nu) times it.
+    """
+    if axial == "stress":
+        return E * delta_r / ((1.0 - nu) * radius)
+    if axial == "strain":
+        lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+        return 2.0 * (lam + E / (2.0 * (1.0 + nu))) * delta_r / radius
+    raise ValueError(f"axial must be 'stress' or 'strain', got {axial!r}")
+
+
+def dilation_stress_rise(case) -> float:
+    """:func:`icp_stress_rise` of a case's dilating wall (``wall.dilation_angle`` > 0 and
+    ``wall.dilation_limit`` > 0; else 0: a wall that does not dilate)."""
+    w, m = case.wall, case.material
+    if not (w.dilation_angle > 0 and w.dilation_limit > 0):
+        return 0.0
+    return icp_stress_rise(m.E, m.nu, case.column.radius, w.dilation_limit)
 
 
 def compressed_length(

@@ -42,8 +42,8 @@ class MobilizationRun(PlatenRun):
     """Builds the FE mobilization problem of a case and drives it (thesis 6.3.2b)."""
 
     def __init__(self, case, control: str, contact: str, rough_platen: bool):
-        from granucol.fem import Face, Problem, System, WallContact
-        from granucol.fem.problems import material_of, mesh_from_case
+        from granucol.fem import Face, Problem, System
+        from granucol.fem.problems import material_of, mesh_from_case, wall_of
 
         if control not in ("displacement", "force"):
             raise InputError(f"must be 'displacement' or 'force', got {control!r}",
@@ -62,7 +62,7 @@ class MobilizationRun(PlatenRun):
             push = Face.traction(1.0, rough=rough_platen)  # t = loaded-end stress (MPa)
         top, bottom = (push, hold) if self.direction == "down" else (hold, push)
         self.problem = Problem(mesh=self.mesh, material=self.material,
-                               wall=WallContact(mu=case.wall.mu, method=contact),
+                               wall=wall_of(case, contact),
                                top=top, bottom=bottom, body_force=case.material.unit_weight,
                                ramp_body_force=False)
         self.system = System(self.problem)
@@ -185,6 +185,7 @@ def fem_mobilization(
     from granucol.mobilization.history import fem as history_fem
 
     if history_fem.history_given(case):  # a preload or a free bottom: granucol.mobilization.history
+        _no_dilation_with_history(case)
         return history_fem.history_mobilization(case, control, contact, rough_platen,
                                                 tolerance, on_step)
     run = MobilizationRun(case, control, contact, rough_platen)
@@ -205,6 +206,13 @@ def fem_mobilization(
         good, a, b = _bracket_equilibrium(run, trace, run.system.initial_state(), sigma_j)
         onset = _bisect_equilibrium(run, trace, good, a, b, tolerance)
     return _result(run, trace, onset, time.perf_counter() - start_time)
+
+
+def _no_dilation_with_history(case) -> None:
+    """A dilating wall is modelled for the support model without a history (exit 2 else)."""
+    if case.wall.dilation_angle > 0 and case.wall.dilation_limit > 0:
+        raise InputError("a dilating wall is modelled without a load history (history.preload "
+                         "= 0, history.bottom = support)", field="wall.dilation_angle")
 
 
 def _bracket_equilibrium(run: MobilizationRun, trace: Trace, state, sigma_j: float):
