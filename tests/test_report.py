@@ -297,3 +297,21 @@ def test_a_section_that_does_not_converge_exits_3_naming_it(cli, tmp_path, monke
     assert err.strip().splitlines() == [
         "error: report section 'Stuck section': Newton did not converge at t = 0.5"]
     assert not (tmp_path / "r").exists()  # nothing written
+
+
+def test_material_point_section_names_the_cap_r_the_material_runs():
+    """With material.k0_nc the section prints the solved R (not the case's 1.4), and that R
+    gives the material's oedometric loading ratio k0_nc (the confined test's sigma_r/sigma_z)."""
+    from granucol import constitutive
+    from granucol.constitutive import driver
+    from granucol.report.sections.material_point import material_point_section
+
+    case = load_case("alumina-pmma", {"material.k0_nc": 0.47, "material.nu": 0.2})
+    material = constitutive.from_case(case, "cap")
+    text = material_point_section(case, quick=True).text
+    assert f"R = {material.R:.4g} (R solved for material.k0_nc = 0.47" in text
+    assert "R = 1.4" not in text
+    oedo = driver.oedometer(material, 0.01, 20)
+    loaded = np.argmax(-oedo.stress[:, 1])
+    ratio = oedo.stress[loaded, 0] / oedo.stress[loaded, 1]
+    assert ratio == pytest.approx(0.47, rel=0.02)

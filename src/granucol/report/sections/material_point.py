@@ -20,11 +20,16 @@ def material_point_section(case: Case, quick: bool = False) -> Section:
     tri = driver.triaxial(material, 0.05, n)
     oedo = driver.oedometer(material, 0.1, n)
     ev_peak = float(np.max(-hydro.eps_v))
+    R = float(getattr(material, "R", case.material.cap.R))
+    calibrated = (
+        f" (R solved for material.k0_nc = {case.material.k0_nc:g}; nu is the unloading-"
+        "reloading Poisson ratio)" if case.material.k0_nc is not None else ""
+    )
     sec = Section(
         "Material-point tests (section 5.4, Figs 5.7-5.10, Fig 4.9)",
         f"Model '{material.name}' with E = {case.material.E:g} MPa, nu = {case.material.nu:g}, "
         f"phi = {case.material.phi:g} deg, W = {case.material.cap.W:g}, "
-        f"D = {case.material.cap.D:g} /MPa, R = {case.material.cap.R:g}.",
+        f"D = {case.material.cap.D:g} /MPa, R = {R:.4g}{calibrated}.",
     )
     sec.figures += [
         ("Fig 5.7: isotropic consolidation, stress path and caps",
