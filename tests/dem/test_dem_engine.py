@@ -116,3 +116,84 @@ def test_coarse_graining_keeps_the_unit_weight_and_mu_K():
         assert r.packing.bulk_unit_weight(18.0) == pytest.approx(r.params.unit_weight, rel=1e-9)
         assert r.max_overlap < 0.01
     assert fine.mu_K == pytest.approx(coarse.mu_K, rel=0.35)
+
+
+# ------------------------------------------------------------------ what the wall sees
+
+
+def test_janssen_section_stress_is_in_equilibrium_with_the_wall_and_the_weight(janssen_small):
+    """sigma_z of each slice from the grains' contact virial against the section force of
+    the grains above it (their weight minus the wall's upward force on them) over the
+    area: two measurements, one equilibrium (mean over the interior within 10 %)."""
+    payload = janssen_small.to_dict()
+    q = janssen_small.stages[0].profile
+    inner = q.interior(2 * 6.0)
+    profile = payload["profiles"]
+    virial = np.array(profile["sigma_z"])
+    balance = np.array(profile["sigma_z_equilibrium"])
+    occupied_inner = inner[q.occupied]
+    assert virial[occupied_inner].mean() == pytest.approx(balance[occupied_inner].mean(),
+                                                          rel=0.1)
+    # the wall's axial force summed over the slices is the tube's force on the grains
+    stage = janssen_small.stages[0]
+    assert q.wall_shear.sum() == pytest.approx(stage.wall_force, rel=0.05)
+
+
+def test_janssen_wall_friction_is_bounded_by_coulomb_and_K_is_separated(janssen_small):
+    payload = janssen_small.to_dict()
+    mu = janssen_small.params.wall_friction
+    # every wall contact carries |f_t| <= mu f_n: the slices' axial shear at most mu sigma_r
+    assert 0 < payload["wall_friction"] <= mu * (1 + 1e-9)
+    for value in payload["stages_wall"]["wall_friction"]:
+        assert math.isnan(value) or value <= mu * (1 + 1e-9)
+    # K and the wall friction multiply to the wall's mu K, which agrees with the mu K fitted
+    # to the apparent masses (the same wall, two measurements; loose: R/d = 2)
+    assert payload["mu_K_wall"] == pytest.approx(payload["K"] * payload["wall_friction"])
+    assert payload["mu_K_wall"] == pytest.approx(payload["mu_K"], rel=0.5)
+    assert 2.0 < payload["coordination_number"] < 8.0
+    assert 0.4 < payload["packing_fraction"] < 0.7
+
+
+def test_janssen_wall_stress_profile_is_K_times_the_section_stress(janssen_small):
+    """Janssen's sigma_r = K sigma_z slice by slice at the stored K (the interior slices;
+    the slices of a tube only four grains wide scatter: within 35 % in the mean)."""
+    payload = janssen_small.to_dict()
+    q = janssen_small.stages[0].profile
+    inner = q.interior(2 * 6.0)
+    k = janssen_small.stages[0].wall(6.0)["K"]
+    sr, sz = q.sigma_r[inner], q.sigma_z[inner]
+    assert np.abs(sr - k * sz).sum() / sr.sum() < 0.35
+    assert payload["K"] > 0 and payload["profiles"]["z"] == sorted(payload["profiles"]["z"])
+
+
+def test_push_force_balance_with_the_wall_shear_profile(mobilized):
+    """Up, no top weight: F_mob = the wall's shear summed over the slices + the weight, at
+    the output of F_mob (to the grains' inertia)."""
+    i, stopped = mobilized.mobilized
+    q = mobilized.profiles["mobilized"]
+    wall = -q.wall_shear.sum()  # the tube's axial force on the grains, against the push
+    assert mobilized.piston[i] == pytest.approx(wall + mobilized.top[i] + mobilized.weight,
+                                                rel=0.05)
+    assert mobilized.wall_normal[i] == pytest.approx(q.wall_normal.sum())
+
+
+def test_push_raises_the_wall_stress_and_F_mob_is_where_the_force_stopped(mobilized):
+    from granucol.dem.plateau import plateau_index
+
+    payload = mobilized.to_dict()
+    # the push compresses the column: the wall's radial stress rises from its rest value
+    assert payload["wall_radial_stress_rise"] > 1.0
+    assert payload["wall_radial_stress_rise_mobilized"] > 1.0
+    before = payload["wall_stress_profile"]["before"]
+    assert before["sigma_r_mean"] > 0 and 2.0 < payload["coordination_number"] < 8.0
+    # F_mob: the largest force up to the end of the first travel with no rise above 2 %
+    u, f = mobilized.displacement, mobilized.piston
+    travel, rise = mobilized.travel, mobilized.plateau_rise
+    assert travel == pytest.approx(0.5 * 6.0) and payload["force_plateau"]
+    i = plateau_index(u, f, travel, rise)
+    end = np.searchsorted(u, u[i] + travel * (1 + 1e-12), side="right")
+    assert u[-1] >= u[i] + travel * (1 - 1e-9)
+    assert f[i + 1:end].max() <= (1 + rise) * f[:i + 1].max()
+    assert payload["force"] == pytest.approx(f[:end].max())
+    assert payload["force_onset"] <= payload["force"] <= payload["force_max"]
+    assert payload["radius"] == 12.0 and payload["length"] == 60.0

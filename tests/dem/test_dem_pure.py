@@ -49,23 +49,28 @@ def test_weightless_case_uses_the_thesis_unit_weight_and_auto_stiffness_grows_wi
     assert math.isfinite(short.timestep(1200.0))
 
 
-def test_reference_case_is_scaled_down_keeping_the_janssen_exponent():
+def test_the_case_column_runs_by_default_and_a_reduced_one_only_when_asked():
     from granucol.cases import load_case
-    from granucol.dem import reduced_case
+    from granucol.dem import REDUCE_PARTICLES, reduced_case
     from granucol.dem.packing import grains_for
 
     case = load_case("alumina-pmma")
-    run, info = reduced_case(case)
-    assert info is not None and info["column.length"][0] == 150.0
+    assert case.dem.max_particles == 0
+    assert reduced_case(case) == (case, None)  # the 37.5 mm x 150 mm column itself
+    run, info = reduced_case(case, reduce=True)
+    assert info is not None and info["column.length"] == [150.0, run.column.length]
+    assert "--reduce" in info["reason"]
     assert run.column.length / run.column.radius == pytest.approx(150 / 37.5, rel=2e-3)
-    assert grains_for(parameters(run, "fill"), run.column.length) <= case.dem.max_particles * 1.02
+    assert grains_for(parameters(run, "fill"), run.column.length) <= REDUCE_PARTICLES * 1.02
     # the stresses, grains and friction are the case's
     assert (run.loading.support, run.dem.diameter, run.wall.mu) == (
         case.loading.support, case.dem.diameter, case.wall.mu)
-    full, none = reduced_case(case.with_overrides({"dem.max_particles": 0}))
-    assert none is None and full.column.length == 150.0
-    small = small_case(column__length="60 mm")
-    assert reduced_case(small) == (small, None)
+    # dem.max_particles set: reduced to it without --reduce
+    small, named = reduced_case(case.with_overrides({"dem.max_particles": 400}))
+    assert named is not None and "dem.max_particles = 400" in named["reason"]
+    assert small.column.radius < run.column.radius
+    tiny = small_case(column__length="60 mm")
+    assert reduced_case(tiny, reduce=True) == (tiny, None)  # below the count: as it is
 
 
 def test_down_push_stiffness_is_sized_for_the_support_and_the_preload():

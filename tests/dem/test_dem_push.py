@@ -56,7 +56,12 @@ def test_top_push_on_a_constant_support(pushed):
     assert stages == ["seat", "support"]
 
 
-def test_preload_locks_in_a_larger_push_force(pushed, preloaded):
+def test_preload_and_release_before_the_push(pushed, preloaded):
+    """The preload is carried by the bottom and the wall, all of it is released, and the
+    push then mobilizes the wall as without it. (Whether the released preload locks in a
+    larger force is not decided in this tube, four grains wide: seeds 1 and 2 give F_mob =
+    3.32 / 2.47 N without the preload and 2.17 / 4.80 N with it; the seed scatter is larger
+    than the effect.)"""
     area = math.pi * 12.0**2
     stages = {h["stage"]: h for h in preloaded.history}
     assert list(stages) == ["seat", "preload", "release", "support"]
@@ -67,7 +72,9 @@ def test_preload_locks_in_a_larger_push_force(pushed, preloaded):
         pre["top_force"] + preloaded.weight, rel=0.05)
     assert stages["release"]["top_force"] == 0.0  # release = 1: all of it removed
     _check_balance(preloaded)
-    assert preloaded.force > pushed.force
+    for result in (pushed, preloaded):
+        assert result.force > SUPPORT * area - result.weight  # the wall resists the push
+        assert result.to_dict()["force_plateau"]
 
 
 def test_free_bottom_column_that_slides_out_is_not_held():
@@ -99,14 +106,18 @@ def test_quasi_static_check_at_two_speeds(tmp_path, capsys):
 
 @pytest.mark.slow
 @pytest.mark.long
-def test_reference_case_runs_reduced_by_default(capsys):
-    """`granucol dem mobilize` on the reference case (direction down, constant support): the
-    tube scaled down to about 600 grains, a few minutes on one core."""
-    assert run(["dem", "mobilize", "--json"]) == 0
+def test_reference_case_reduced_when_asked(capsys):
+    """`granucol dem mobilize --reduce` on the reference case (direction down, constant
+    support): the tube scaled down to about 600 grains, a few minutes on one core; its
+    force is reported as the reduced column's, only sigma_load is carried over."""
+    assert run(["dem", "mobilize", "--reduce", "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)
     assert payload["direction"] == "down" and payload["reduced"] is True
     radius = payload["reduction"]["column.radius"][1]
     assert payload["reduction"]["column.length"][1] / radius == pytest.approx(4.0, rel=0.01)
     assert payload["held"] and payload["sliding"] and payload["max_overlap"] < 0.01
-    assert payload["force"] > payload["support_force"]  # the wall resists the push
+    assert payload["force"] is None and payload["reduced_column_force"] > 0
+    assert payload["reduced_column_force"] > payload["support_force"]  # the wall resists
+    assert payload["case_force_estimate"] == pytest.approx(
+        payload["sigma_load"] * math.pi * 37.5**2)
     assert payload["inertial_number"] < 2e-3

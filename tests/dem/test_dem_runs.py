@@ -166,6 +166,29 @@ def test_speed_is_read_as_a_speed(cli_json):
     u = payload["curve"]["displacement"]
     assert u[-1] > u[0] >= 0
     assert payload["resumed"] == [] and payload["sliding"]
+    # the case's own column ran: R and L echoed, nothing reduced
+    assert (payload["radius"], payload["length"], payload["reduced"]) == (12.0, 30.0, False)
+
+
+@pytest.mark.usefixtures("lammps_available")
+def test_mobilize_runs_the_case_column_by_default_a_reduced_one_when_asked(cli, monkeypatch):
+    """The reference case (R = 37.5 mm, L = 150 mm) is pushed as it is; --reduce, or
+    dem.max_particles set, runs the smaller column of the same L/R."""
+    from granucol import dem
+
+    seen = []
+
+    def stop(case, **kwargs):
+        seen.append((case.column.radius, case.column.length, case.dem.diameter))
+        raise RuntimeError("stopped before the fill")
+
+    monkeypatch.setattr(dem, "mobilize_case", stop)
+    for extra in ([], ["--reduce"], ["--set", "dem.max_particles=400"]):
+        code, _, err = cli("dem", "mobilize", *extra)
+        assert code == 1 and "stopped before the fill" in err
+    assert seen[0] == (37.5, 150.0, 6.0)
+    assert seen[1][0] < 37.5 and seen[1][1] / seen[1][0] == pytest.approx(4.0, rel=0.01)
+    assert seen[2][0] < seen[1][0] and seen[2][2] == 6.0
 
 
 # ------------------------------------------------------------------ the --out lock

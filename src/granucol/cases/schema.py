@@ -310,8 +310,10 @@ class Dem(_Section):
         Number, Field(gt=0, le=0.05, description="fraction of the diameter")
     ] = 0.005
     seed: Annotated[Integer, Field(ge=1, le=900_000_000)] = 1
-    # dem mobilize scales a bigger column down to this; 0: never
-    max_particles: Annotated[Integer, Field(ge=0, description="0: never reduce")] = 800
+    # packings (seeds seed, seed + 1, ...) whose scatter dem janssen / mobilize report
+    seeds: Annotated[Integer, Field(ge=1, le=100, description="packings")] = 1
+    # dem mobilize scales a bigger column down to this when set; 0 (default): the case's
+    max_particles: Annotated[Integer, Field(ge=0, description="0: never reduce")] = 0
     # the most grains (estimated before any work) a dem command starts; 0: no limit
     grain_limit: Annotated[Integer, Field(ge=0, description="0: no limit")] = 20_000
     # MPI ranks of the dem commands (granucol.dem.ranks; --ranks overrides it)

@@ -22,6 +22,14 @@ from granucol.cli.common import (
     quantity_option,
     resolve_case,
 )
+from granucol.cli.dem_results import (
+    Bar,
+    janssen_dataset,
+    mobilize_dataset,
+    render_janssen,
+    render_mobilize,
+    resumed_note,
+)
 from granucol.errors import InputError
 
 dem_app = command_group("dem", "Discrete element cross-check on LAMMPS: the column as grains.")
@@ -41,6 +49,14 @@ ResumeOption = Annotated[
         "--resume",
         help="Continue from the stages stored in OUT/checkpoint-dem-<command> by a run that "
         "stopped (the packing after the fill, a finished push); refused when an input changed.",
+    ),
+]
+SeedsOption = Annotated[
+    int | None,
+    typer.Option(
+        "--seeds",
+        help="Packings to run (seeds dem.seed, dem.seed + 1, ...): mean and spread of the "
+        "results in seed_scatter; default: the case's dem.seeds.",
     ),
 ]
 KeepCheckpointOption = Annotated[
@@ -75,6 +91,21 @@ def _engine(case, ranks: int | None):
         return engine(case.dem.ranks if ranks is None else ranks)
 
 
+def _seeds(case, seeds: int | None) -> int:
+    n = case.dem.seeds if seeds is None else seeds
+    if not 1 <= n <= 100:
+        raise InputError(f"must lie in [1, 100], got {n}", field="--seeds")
+    return n
+
+
+def _scatter(case, n: int, first: dict, run_one, summary, keys, store) -> dict:
+    """The seed scatter over ``n`` packings (``first`` the case's own seed's JSON)."""
+    from granucol.dem.seeds import over_seeds
+
+    return over_seeds(case, n, summary(first), lambda other: summary(run_one(other)), keys,
+                      store)
+
+
 def _checked(case, mode: str, command: str) -> None:
     """Grains that fit the tube, and a column within dem.grain_limit and the memory
     available: refused (exit 2) before the lock, the checkpoint or any work; then LAMMPS
@@ -106,14 +137,10 @@ def _stages(outputs: Outputs, command: str, inputs: dict):
     return Stages(outputs.folder, command, inputs)
 
 
-class _Bar:
-    def __init__(self, bar, label: str):
-        self.bar, self.label = bar, label
-        self.task = bar.add_task(label, total=None)
+def _grains(case) -> int:
+    from granucol.dem.limits import estimate
 
-    def __call__(self, sample) -> None:
-        self.bar.update(self.task, advance=1, description=(
-            f"{self.label}: t = {sample.time:.3f} s, bottom {sample.bottom:.4g} N"))
+    return estimate(case)["grains"]
 
 
 def _write_packing(outputs: Outputs, packing, name: str = "packing.vtu") -> None:
@@ -142,7 +169,7 @@ def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
         if packing is None:
             with progress(disable=as_json) as bar:
                 p, packing = runner.fill_case(c, threads=threads,
-                                              on_block=_Bar(bar, "DEM fill"))
+                                              on_block=Bar(bar, "DEM fill", _grains(c)))
             stages.save_packing(packing)
         else:
             p = dem.parameters(c, "janssen")
@@ -160,15 +187,10 @@ def fill_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                   f"{payload['height']:.1f} mm, phi = {payload['packing_fraction']:.3f}, "
                   f"{payload['mass']:.2f} g; unit weight {payload['unit_weight_source']}; "
                   f"max overlap {100 * payload['max_overlap']:.2f} % of d; "
-                  f"{payload['seconds']:.1f} s" + _resumed_note(payload))
+                  f"{payload['seconds']:.1f} s" + resumed_note(payload))
         print_written(outputs)
 
     emit(payload, as_json, render)
-
-
-def _resumed_note(payload: dict) -> str:
-    done = payload.get("resumed") or []
-    return f" (resumed: {', '.join(done)} read from --out)" if done else ""
 
 
 def _save_npz(path, packing) -> None:
@@ -189,16 +211,17 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                                                         help="Fill heights measured.")] = 8,
                     resume: ResumeOption = False,
                     keep_checkpoint: KeepCheckpointOption = False,
-                    ranks: RanksOption = None) -> None:
-    """The Janssen test: apparent mass against fill height, fitted Janssen length and mu K."""
-    import numpy as np
-
-    from granucol.dem.outputs import samples_dataset, write_series, write_snapshot
+                    ranks: RanksOption = None, seeds: SeedsOption = None) -> None:
+    """The Janssen test: apparent mass against fill height, fitted Janssen length and mu K;
+    the wall's K = sigma_r / sigma_z and its friction, the stress profiles."""
+    from granucol.dem.outputs import write_series, write_snapshot
+    from granucol.dem.seeds import JANSSEN_KEYS, janssen_summary
     from granucol.io import write_json
 
     if not 3 <= stages <= 100:
         raise InputError(f"must lie in [3, 100], got {stages}", field="--stages")
     c, outputs = _prepare(case, set_, out, threads, resume)
+    n_seeds = _seeds(c, seeds)
     runner = _engine(c, ranks)
     _checked(c, "janssen", "dem janssen")
     store = _stages(outputs, "janssen", {"case": c.model_dump(), "stages": stages})
@@ -207,44 +230,40 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
         store.open(resume)
         packing = store.packing() if resume else None
         with progress(disable=as_json) as bar:
+            progress_bar = Bar(bar, "DEM Janssen", _grains(c))
             result = runner.janssen_case(c, stages=stages, threads=threads,
-                                         on_block=_Bar(bar, "DEM Janssen"),
+                                         on_block=progress_bar,
                                          snapshot=lambda i, x, d: snapshots.append((i, x, d)),
                                          packing=packing, on_packing=store.save_packing)
-        payload = result.to_dict()
+            payload = result.to_dict()
+            if n_seeds > 1:
+                payload["seed_scatter"] = _scatter(
+                    c, n_seeds, payload, lambda other: runner.janssen_case(
+                        other, stages=stages, threads=threads, on_block=progress_bar
+                    ).to_dict(), janssen_summary, JANSSEN_KEYS, store)
         payload["resumed"] = list(store.resumed)
         if outputs.enabled:
             _write_packing(outputs, result.packing)
             for i, x, d in snapshots:
                 outputs.write(f"janssen-stage-{i:02d}.vtu",
                               lambda path, x=x, d=d: write_snapshot(path, x, d))
-            samples = result.samples
-            ds = samples_dataset(samples, np.arange(len(samples)), "output",
-                                 {"test": "dem janssen", "case": c.name})
+            ds = janssen_dataset(result, c.name)
             outputs.write("dem-janssen.nc", lambda path: write_series(path, ds))
             outputs.write("dem-janssen.json", lambda path: write_json(path, payload))
         store.finish(keep_checkpoint)
 
-    def render() -> None:
-        con = console()
-        lo, hi = payload["mu_K_ci"]
-        cf = payload["closed_form"]
-        con.print(f"DEM Janssen test of '{c.name}': {payload['particles']} grains, "
-                  f"R = {c.column.radius:g} mm, d = {c.dem.diameter:g} mm")
-        con.print(f"  Janssen length {payload['janssen_length']:.4g} mm, mu K = "
-                  f"{payload['mu_K']:.4f} [{lo:.4f}, {hi:.4f}] (95 %); closed form with "
-                  f"K = {cf['K']:.4f}, mu = {cf['mu']:g}: mu K = {cf['mu_K_assumed']:.4f}")
-        con.print(f"{'height [mm]':>12} {'mass [g]':>10} {'apparent [g]':>13}")
-        curve = payload["curve"]
-        for h, m, a in zip(curve["height"], curve["mass"], curve["apparent_mass"], strict=True):
-            con.print(f"{h:12.2f} {m:10.3f} {a:13.3f}")
-        con.print(f"  force balance {payload['force_balance_error']:.1e} (engine), "
-                  f"{payload['static_balance_error']:.1e} (static); max overlap "
-                  f"{100 * payload['max_overlap']:.2f} % of d; unit weight "
-                  f"{payload['unit_weight_source']}" + _resumed_note(payload))
-        print_written(outputs)
+    emit(payload, as_json, lambda: render_janssen(payload, c, outputs))
 
-    emit(payload, as_json, render)
+
+ReduceOption = Annotated[
+    bool,
+    typer.Option(
+        "--reduce",
+        help="Run a geometrically reduced column (R and L scaled alike, to dem.max_particles "
+        "grains, or 800 when that is 0) instead of the case's; its force is then reported "
+        "as reduced_column_force, not as force.",
+    ),
+]
 
 
 @dem_app.command("mobilize")
@@ -261,10 +280,12 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                          "(quasi-static check).")] = False,
                      resume: ResumeOption = False,
                      keep_checkpoint: KeepCheckpointOption = False,
-                     ranks: RanksOption = None) -> None:
-    """Push the column (loading.direction: up, Fig 4.14, or down); force at the onset of sliding."""
+                     ranks: RanksOption = None, reduce: ReduceOption = False,
+                     seeds: SeedsOption = None) -> None:
+    """Push the case's column (loading.direction: up, Fig 4.14, or down); F_mob where the
+    force has stopped rising, the wall's radial stress before the push and at sliding."""
     from granucol import dem
-    from granucol.dem.outputs import samples_dataset, write_series
+    from granucol.dem.outputs import write_series
     from granucol.io import write_json
 
     v = quantity_option(speed, "speed", "--speed")  # mm/s ("4 mm/s", "0.4 cm/s", "4")
@@ -273,73 +294,68 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
     if not 0 < inertial <= 0.1:
         raise InputError(f"must lie in (0, 0.1], got {inertial:g}", field="--inertial-number")
     c, outputs = _prepare(case, set_, out, threads, resume)
+    n_seeds = _seeds(c, seeds)
     runner = _engine(c, ranks)
-    run, reduction = dem.reduced_case(c)
+    run, reduction = dem.reduced_case(c, reduce=reduce)
     _checked(run, "mobilize", "dem mobilize")
     store = _stages(outputs, "mobilize", {"case": run.model_dump(), "speed": v,
                                           "inertial_number": inertial})
     with _holding(outputs):
         store.open(resume)
         if reduction is not None and not as_json:
-            typer.echo(f"dem mobilize: the column is shortened to L = {run.column.length:g} mm "
-                       f"({reduction['reason']})", err=True)
-        packing = store.packing() if resume else None
-        result = (store.push(dem.parameters(run, "mobilize"), packing)
-                  if packing is not None else None)
+            typer.echo(f"dem mobilize: the column is reduced to R = {run.column.radius:g} mm, "
+                       f"L = {run.column.length:g} mm ({reduction['reason']})", err=True)
         with progress(disable=as_json) as bar:
-            if result is None:
-                result = runner.mobilize_case(run, threads=threads, speed=v,
-                                              inertial=inertial,
-                                              on_block=_Bar(bar, "DEM mobilize"),
-                                              packing=packing, on_packing=store.save_packing)
-                store.save_push(result)
-            slow = None
-            if check_speed:
-                slow = runner.mobilize_case(run, threads=threads, speed=result.speed / 2,
-                                            on_block=_Bar(bar, "DEM mobilize (half speed)"),
-                                            packing=result.packing)
-        result.reduction = reduction
-        payload = result.to_dict()
+            progress_bar = Bar(bar, "DEM mobilize", _grains(run))
+            result, slow = _push(runner, store, run, dict(threads=threads, speed=v,
+                                                           inertial=inertial),
+                                 check_speed, resume, progress_bar)
+            result.reduction = reduction
+            payload = result.to_dict()
+            if n_seeds > 1:
+                payload["seed_scatter"] = _mobilize_scatter(runner, run, n_seeds, payload,
+                                                            reduction, threads, v, inertial,
+                                                            progress_bar, store)
         payload["resumed"] = list(store.resumed)
         if slow is not None:
             payload.update(dem.speed_check(result, slow))
         if outputs.enabled:
             _write_packing(outputs, result.packing)
-            ds = samples_dataset(result.samples, result.displacement, "displacement",
-                                 {"test": "dem mobilize", "case": c.name,
-                                  "push_speed_mm_s": result.speed})
+            ds = mobilize_dataset(result, c.name)
             outputs.write("dem-mobilize.nc", lambda path: write_series(path, ds))
             outputs.write("dem-mobilize.json", lambda path: write_json(path, payload))
         store.finish(keep_checkpoint)
 
-    emit(payload, as_json, lambda: _render_mobilize(payload, run, c.name, reduction, outputs))
+    emit(payload, as_json, lambda: render_mobilize(payload, run, c.name, reduction, outputs))
 
 
-def _render_mobilize(payload: dict, run, case_name: str, reduction, outputs: Outputs) -> None:
-    con = console()
-    lo, hi = payload["stick_slip_band"]
-    far = (f"pushed up, top weight {payload['top_force']:.4g} N"
-           if payload["direction"] == "up" else
-           f"pushed down, bottom support {payload['support_force']:.4g} N"
-           if run.history.bottom == "support" else "pushed down, free bottom")
-    con.print(f"DEM mobilization of '{case_name}' ({far}): {payload['particles']} grains, "
-              f"L = {payload['height']:.1f} mm, weight {payload['weight']:.4g} N")
-    if reduction is not None:
-        con.print(f"  reduced: column.length {reduction['column.length'][0]:g} -> "
-                  f"{reduction['column.length'][1]:g} mm ({reduction['reason']})")
-    if not payload["held"]:
-        con.print("  the column is not held: it slid out when its bottom was taken "
-                  "away (F_mob = 0)")
-    state = "onset of continuous sliding" if payload["sliding"] else "NO continuous sliding"
-    con.print(f"  F_mob = {payload['force']:.4g} N ({state}), sigma_load = "
-              f"{payload['sigma_load']:.4g} MPa, stick-slip band [{lo:.4g}, {hi:.4g}] N, "
-              f"max {payload['force_max']:.4g} N")
-    con.print(f"  push {payload['speed']:.3g} mm/s, inertial number "
-              f"{payload['inertial_number']:.2e}, max overlap "
-              f"{100 * payload['max_overlap']:.2f} % of d, static balance "
-              f"{payload['static_balance_error']:.1e}" + _resumed_note(payload))
-    if "force_half_speed" in payload:
-        con.print(f"  half speed: F_mob = {payload['force_half_speed']:.4g} N "
-                  f"({100 * payload['speed_effect']:+.1f} %), inertial number "
-                  f"{payload['inertial_number_half_speed']:.2e}")
-    print_written(outputs)
+def _push(runner, store, run, options: dict, check_speed: bool, resume: bool, on_block):
+    """The push (read from the stored stages on --resume, else run and stored) and the
+    half-speed push of --check-speed (or None)."""
+    from granucol import dem
+
+    packing = store.packing() if resume else None
+    result = (store.push(dem.parameters(run, "mobilize"), packing)
+              if packing is not None else None)
+    if result is None:
+        result = runner.mobilize_case(run, on_block=on_block, packing=packing,
+                                      on_packing=store.save_packing, **options)
+        store.save_push(result)
+    slow = None
+    if check_speed:
+        slow = runner.mobilize_case(run, threads=options["threads"], speed=result.speed / 2,
+                                    on_block=on_block, packing=result.packing)
+    return result, slow
+
+
+def _mobilize_scatter(runner, run, n: int, payload: dict, reduction, threads, speed,
+                      inertial, on_block, store) -> dict:
+    from granucol.dem.seeds import MOBILIZE_KEYS, mobilize_summary
+
+    def one(other) -> dict:
+        result = runner.mobilize_case(other, threads=threads, speed=speed, inertial=inertial,
+                                      on_block=on_block)
+        result.reduction = reduction
+        return result.to_dict()
+
+    return _scatter(run, n, payload, one, mobilize_summary, MOBILIZE_KEYS, store)

@@ -25,7 +25,7 @@ from granucol.dem.params import DemParameters, parameters, test_top_stress
 __all__ = ["INSTALL_HINT", "JanssenTest", "LammpsMissing", "MobilizeTest", "Packing", "Sample",
            "available", "dem_mobilization", "fill_case", "janssen_case", "janssen_payload",
            "mobilize_case", "mobilize_payload", "parameters", "reduced_case", "speed_check",
-           "DEM_OUTPUT_UNITS"]
+           "DEM_OUTPUT_UNITS", "REDUCE_PARTICLES"]
 
 Callback = Callable[[Sample], None] | None
 
@@ -92,17 +92,26 @@ def janssen_payload(result) -> dict:
     return result.to_dict()
 
 
-def reduced_case(case):
-    """The case ``dem mobilize`` runs and what was reduced: a column whose estimated grain
-    count exceeds ``dem.max_particles`` (0: never) is scaled down geometrically (R and L by
-    the same factor) to that count. Kept: L/R and so the Janssen exponent 2 mu K L / R, the
-    grains, the friction, the stresses (support, preload); reduced: R/d and the weight term
-    gamma R / (2 mu K). ``None`` when nothing was reduced."""
+#: the grains a column is reduced to with ``--reduce`` when dem.max_particles is 0
+REDUCE_PARTICLES = 800
+
+
+def reduced_case(case, reduce: bool = False):
+    """The case ``dem mobilize`` runs and what was reduced. By default the case's own
+    column (R, L, ``dem.diameter``), never reduced; a smaller column only when asked:
+    ``dem.max_particles`` > 0, or ``reduce`` (``--reduce``: to ``dem.max_particles``, or
+    :data:`REDUCE_PARTICLES` grains when that is 0). A column whose estimated grain count
+    exceeds the limit is then scaled down geometrically (R and L by the same factor) to
+    that count. Kept: L/R and so the Janssen exponent 2 mu K L / R, the grains, the
+    friction, the stresses (support, preload); reduced: R/d and the weight term
+    gamma R / (2 mu K). ``None`` when nothing was reduced (the run is then the case's
+    column; its force is the case's). A reduced run's force is another tube's: the result
+    reports it as ``reduced_column_force`` (:mod:`granucol.dem.mobilize_result`)."""
     from granucol.dem.limits import check_width
     from granucol.dem.packing import grains_for
 
     check_width(case)  # before scaling R down, which would only make it worse
-    limit = case.dem.max_particles
+    limit = case.dem.max_particles or (REDUCE_PARTICLES if reduce else 0)
     p = parameters(case, "fill")
     estimate = grains_for(p, case.column.length)
     if limit == 0 or estimate <= limit:
@@ -112,13 +121,16 @@ def reduced_case(case):
     length = round(case.column.length * radius / case.column.radius, 1)
     reduced = case.with_overrides({"column.radius": radius, "column.length": length})
     q = parameters(reduced, "fill")
+    asked = (f"dem.max_particles = {limit}" if case.dem.max_particles
+             else f"--reduce ({limit} grains)")
     return reduced, {"column.radius": [case.column.radius, radius],
                      "column.length": [case.column.length, length],
                      "scale": radius / case.column.radius,
                      "particles_estimated": [estimate, grains_for(q, length)],
                      "kept": "L/R (2 mu K L / R), grains, friction, stresses",
-                     "reason": f"more than dem.max_particles = {limit} grains; "
-                               "--set dem.max_particles=0 runs the full column"}
+                     "reason": f"more than {limit} grains, reduced as asked ({asked}); "
+                               "without --reduce and with dem.max_particles = 0 (the "
+                               "default) the case's column runs"}
 
 
 def mobilize_case(case, threads: int = 1, speed: float | None = None, inertial: float = 1e-3,
@@ -162,28 +174,33 @@ def speed_check(result, slow) -> dict:
 
 
 #: outputs of :func:`dem_mobilization` and their units (for the studies' method table)
-DEM_OUTPUT_UNITS = {"force": "N", "sigma_load": "MPa", "force_max": "N",
-                    "stick_slip_low": "N", "stick_slip_high": "N", "weight": "N",
-                    "height": "mm", "particles": "1", "inertial_number": "1",
-                    "max_overlap": "1", "static_balance_error": "1", "sliding": "1",
-                    "held": "1", "reduced": "1", "seconds": "s"}
+DEM_OUTPUT_UNITS = {"force": "N", "reduced_column_force": "N", "force_onset": "N",
+                    "sigma_load": "MPa", "force_max": "N", "force_plateau": "1",
+                    "wall_radial_stress_rise": "1", "stick_slip_low": "N",
+                    "stick_slip_high": "N", "weight": "N", "height": "mm", "particles": "1",
+                    "inertial_number": "1", "max_overlap": "1", "static_balance_error": "1",
+                    "sliding": "1", "held": "1", "reduced": "1", "seconds": "s"}
 
 
 def dem_mobilization(case) -> dict[str, float]:
     """One DEM mobilization of ``case`` (fill with ``dem.seed``, history, push in
-    ``loading.direction``, reduced as :func:`reduced_case` says): a dict of scalars for
-    studies (:data:`DEM_OUTPUT_UNITS`). Top-level and picklable; each call opens and closes
-    its own LAMMPS instance, so a Dask worker process runs one at a time."""
+    ``loading.direction``, reduced only as :func:`reduced_case` says): a dict of scalars
+    for studies (:data:`DEM_OUTPUT_UNITS`; ``force`` nan and ``reduced_column_force`` the
+    force of a reduced column). Top-level and picklable; each call opens and closes its own
+    LAMMPS instance, so a Dask worker process runs one at a time."""
     run, reduction = reduced_case(case)
     result = mobilize_case(run)
     result.reduction = reduction
     payload = result.to_dict()
-    keys = ("particles", "force", "sigma_load", "inertial_number", "max_overlap", "force_max",
-            "weight", "height", "static_balance_error")
-    out = {k: float(payload[k]) for k in keys}
+    keys = ("particles", "sigma_load", "inertial_number", "max_overlap", "force_max",
+            "weight", "height", "static_balance_error", "force_onset",
+            "wall_radial_stress_rise")
+    out = {k: math.nan if payload[k] is None else float(payload[k]) for k in keys}
+    out["force"] = math.nan if reduction is not None else float(result.force)
+    out["reduced_column_force"] = float(result.force) if reduction is not None else math.nan
     out["stick_slip_low"], out["stick_slip_high"] = (float(v) for v in payload["stick_slip_band"])
-    out["sliding"] = float(payload["sliding"])
-    out["held"] = float(payload["held"])
+    for flag in ("sliding", "held", "force_plateau"):
+        out[flag] = float(payload[flag])
     out["reduced"] = float(reduction is not None)
     out["seconds"] = float(getattr(result, "seconds", math.nan))
     return out

@@ -8,8 +8,10 @@ finished stage or nothing, never half a file):
   command's options), written when the run starts;
 - ``packing.npz``: the packing after the fill (positions, diameters, solid density, height,
   packing fraction, seed and the fill's information);
-- ``push.json`` (``dem mobilize``): the push at the command's speed, every output of it,
-  so that ``--check-speed`` continues with the half-speed push.
+- ``push.json`` (``dem mobilize``): the push at the command's speed, every output of it
+  and the wall's profiles before the push, at the onset and at F_mob, so that
+  ``--check-speed`` continues with the half-speed push;
+- ``seed-<n>.json`` (``--seeds``): the numbers of each further seed's finished run.
 
 ``--resume`` continues from them: a stage that is stored is read instead of run. The test
 after a stored fill starts from the stored packing exactly as an uninterrupted run starts
@@ -160,6 +162,9 @@ class Stages:
             "onset": result.onset, "steps": result.steps, "timestep": result.timestep,
             "history": result.history, "direction": result.direction, "held": result.held,
             "seconds": getattr(result, "seconds", math.nan),
+            "profiles": {k: q.to_record() for k, q in result.profiles.items()},
+            "wall_normal": result.wall_normal,
+            "plateau_travel": result.plateau_travel, "plateau_rise": result.plateau_rise,
         }
         write_text(self.folder / f"{name}.json", json.dumps(record, default=_plain) + "\n")
 
@@ -167,6 +172,7 @@ class Stages:
         """The stored push (a :class:`~granucol.dem.mobilize_test.MobilizeTest`), or None."""
         from granucol.dem.column import Sample
         from granucol.dem.mobilize_test import MobilizeTest
+        from granucol.dem.profiles import Profile
 
         path = self._file(f"{name}.json")
         if path is None:
@@ -181,8 +187,34 @@ class Stages:
                 samples=[Sample(**s) for s in r["samples"]], onset=r["onset"],
                 steps=r["steps"], timestep=r["timestep"], history=r["history"],
                 direction=r["direction"], held=r["held"],
-                seconds=float(r.get("seconds") or math.nan))
+                seconds=float(r.get("seconds") or math.nan),
+                profiles={k: Profile.from_record(q) for k, q in r.get("profiles", {}).items()},
+                wall_normal=np.array(r.get("wall_normal", []), float),
+                plateau_travel=float(r.get("plateau_travel", math.nan)),
+                plateau_rise=float(r.get("plateau_rise", 0.02)))
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise InputError(f"unreadable stored push {path} ({exc})", field="resume") from None
         self.resumed.append(name)
         return result
+
+    # ------------------------------------------------------------ small records
+    def save_record(self, name: str, record: Mapping[str, Any]) -> None:
+        """A finished stage's numbers (e.g. another seed's summary) as ``<name>.json``."""
+        from granucol.io import write_text
+
+        if self.folder is None:
+            return
+        self.folder.mkdir(parents=True, exist_ok=True)
+        write_text(self.folder / f"{name}.json", json.dumps(dict(record), default=_plain) + "\n")
+
+    def record(self, name: str) -> dict | None:
+        """The stored ``<name>.json`` (listed in ``resumed``), or None."""
+        path = self._file(f"{name}.json")
+        if path is None:
+            return None
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise InputError(f"unreadable stored stage {path} ({exc})", field="resume") from None
+        self.resumed.append(name)
+        return record

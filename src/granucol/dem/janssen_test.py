@@ -11,6 +11,14 @@ cross-section gives the apparent mass ratio
 
 with the Janssen length lambda = 1 / a; a is fitted by least squares and
 mu K = a R / 2 with a 95 % confidence interval.
+
+What the wall sees is measured apart (:mod:`granucol.dem.profiles`), as Landry et al.
+(2003) separate K from the wall friction: in slices along the tube, averaged over each
+stage's measuring time, the wall's radial stress sigma_r(z), its shear tau(z) and the
+section's axial stress sigma_z(z) from the grains' contact virial. K = sigma_r / sigma_z
+(the least-squares slope over the slices more than 2 d from the column's ends) and the
+mobilized wall friction tau / sigma_r are reported for every stage; their product is the
+wall's own mu K, beside the one fitted to the apparent masses.
 """
 
 from __future__ import annotations
@@ -26,7 +34,11 @@ from granucol import janssen as janssen_closed_form
 from granucol.dem.column import Column, Packing, Sample
 from granucol.dem.packing import packing_fraction
 from granucol.dem.params import DemParameters
+from granucol.dem.profiles import Probes, Profile
 from granucol.results import Result
+
+#: slices nearer the column's ends than this (in d) are left out of K and the wall friction
+ENDS = 2.0
 
 
 @dataclass
@@ -37,10 +49,23 @@ class JanssenStage:
     bottom_force: float  # N, compression-positive
     wall_force: float  # N, friction carried by the tube (upwards on the grains)
     samples: list[Sample] = field(default_factory=list)
+    profile: Profile | None = None  # the stage's slices, averaged over its measuring time
 
     @property
     def apparent_mass_ratio(self) -> float:
         return self.bottom_force / self.weight
+
+    def wall(self, diameter: float) -> dict[str, float]:
+        """K, the mobilized wall friction, their product and the coordination number over
+        the slices more than ENDS d from the column's ends."""
+        q = self.profile
+        if q is None:
+            return {"K": math.nan, "wall_friction": math.nan, "mu_K_wall": math.nan,
+                    "coordination_number": math.nan}
+        inner = q.interior(ENDS * diameter)
+        k, mu = q.lateral_ratio(inner), q.wall_friction(inner)
+        return {"K": k, "wall_friction": mu, "mu_K_wall": k * mu,
+                "coordination_number": q.coordination(inner)}
 
 
 @dataclass
@@ -88,6 +113,33 @@ class JanssenTest(Result):
                      for st in self.stages)
         return engine, static
 
+    def wall_fields(self) -> dict[str, Any]:
+        """K and the mobilized wall friction pooled over the interior slices of every
+        stage (each stage's too), the coordination number, and the profiles of the full
+        column (the first stage)."""
+        d = self.params.diameter
+        measured = [st.profile for st in self.stages if st.profile is not None]
+        out: dict[str, Any] = {"K": math.nan, "wall_friction": math.nan,
+                               "mu_K_wall": math.nan, "coordination_number": math.nan}
+        if measured:
+            pooled = Profile.concatenate(measured)
+            inner = np.concatenate([q.interior(ENDS * d) for q in measured])
+            k, mu = pooled.lateral_ratio(inner), pooled.wall_friction(inner)
+            out.update(K=k, wall_friction=mu, mu_K_wall=k * mu,
+                       coordination_number=pooled.coordination(inner))
+        out["packing_fraction"] = self.packing.packing_fraction
+        stages = [st.wall(d) for st in self.stages]
+        out["stages_wall"] = {k: [w[k] for w in stages] for k in ("K", "wall_friction")}
+        q = self.stages[0].profile
+        if q is not None:
+            profile = q.to_dict()
+            edges = q.section_force()[q.occupied]  # N at each slice's lower edge
+            upper = np.append(edges[1:], 0.0)
+            profile["sigma_z_equilibrium"] = (0.5 * (edges + upper) / self.params.area
+                                              ).tolist()
+            out["profiles"] = profile
+        return out
+
     def to_dict(self) -> dict[str, Any]:
         p = self.params
         engine, static = self.balance_errors()
@@ -97,6 +149,7 @@ class JanssenTest(Result):
             "janssen_length": self.janssen_length,
             "mu_K": self.mu_K,
             "mu_K_ci": list(self.mu_K_ci),
+            **self.wall_fields(),
             "curve": {"height": [s.height for s in self.stages],
                       "mass": [s.weight / 9.80665 * 1e3 for s in self.stages],
                       "apparent_mass": [s.bottom_force / 9.80665 * 1e3 for s in self.stages],
@@ -117,7 +170,8 @@ class JanssenTest(Result):
             "seed": p.seed,
             "units": {"janssen_length": "mm", "height": "mm", "mass": "g", "wall_force": "N",
                       "wall_speed": "mm/s", "unit_weight_used": "N/mm^3",
-                      "stiffness": "N/mm"},
+                      "stiffness": "N/mm", "z": "mm", "sigma_r": "MPa", "tau": "MPa",
+                      "sigma_z": "MPa", "sigma_z_equilibrium": "MPa"},
         }
 
 
@@ -164,22 +218,27 @@ def janssen_test(p: DemParameters, packing: Packing, *, stages: int = 8,
     with Column(p, packing.positions, packing.diameters, packing.solid_density,
                 threads=threads) as column:
         column.set_tube_velocity(speed)
+        probes = Probes(column)
         for cut in cuts:
             column.delete_above(float(cut))
             column.relax(max_time=relax_time, min_time=relax_time, on_block=on_block)
-            samples = []
+            samples, profiles = [], []
             start = column.session.time
             while column.session.time - start < measure_time - 1e-12:
                 sample = column.run_block()
                 samples.append(sample)
+                profiles.append(probes.profile())
                 if on_block is not None:
                     on_block(sample)
+            profile = Profile.mean(profiles)
+            profile.contacts = probes.profile(contacts=True).contacts
             x, dia, _ = column.state()
             results.append(JanssenStage(
                 height=_flat_height(x, dia, p, phi), particles=len(dia),
                 weight=column.weight,
                 bottom_force=float(np.mean([s.bottom for s in samples])),
-                wall_force=float(np.mean([s.tube for s in samples])), samples=samples))
+                wall_force=float(np.mean([s.tube for s in samples])), samples=samples,
+                profile=profile))
             if snapshot is not None:
                 snapshot(len(results) - 1, x, dia)
         steps = int(column.session.lmp.extract_global("ntimestep"))

@@ -42,3 +42,23 @@ def samples_dataset(samples, coordinate: np.ndarray, name: str, attrs: dict):
 
 def write_series(path: Path, dataset) -> Path:
     return write_netcdf(path, dataset)
+
+
+def with_profiles(dataset, profiles: dict, attrs: dict | None = None):
+    """``dataset`` with the wall's and the section's profiles on a ``z`` dimension (mm,
+    MPa): ``sigma_r_<state>``, ``tau_<state>``, ``sigma_z_<state>``, ``grains_<state>`` and
+    ``packing_fraction_<state>`` for each :class:`granucol.dem.profiles.Profile` of
+    ``profiles`` (the same slices), over the slices the first holds grains in."""
+    if not profiles:
+        return dataset
+    first = next(iter(profiles.values()))
+    keep = first.occupied
+    out = dataset.assign_coords(z=first.z[keep])
+    for state, q in profiles.items():
+        for name, values in (("sigma_r", q.sigma_r), ("tau", q.tau), ("sigma_z", q.sigma_z),
+                             ("grains", q.grains), ("packing_fraction", q.packing_fraction)):
+            out[f"{name}_{state}"] = ("z", np.asarray(values, float)[keep])
+    out.attrs.update({"profile_units": "z mm; sigma_r, tau, sigma_z MPa (compression "
+                      "positive; tau the tube's axial stress on the grains, + up)",
+                      "profile_bin_mm": first.bin, **(attrs or {})})
+    return out

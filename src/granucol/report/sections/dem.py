@@ -52,7 +52,7 @@ def _full_data(case: Case) -> tuple[dict, Case, dict | None]:
     from granucol import dem
     from granucol.dem.report_data import report_data
 
-    run, reduction = dem.reduced_case(case)
+    run, reduction = dem.reduced_case(case, reduce=True)  # minutes, not hours
     lengths = [round(f * run.column.length, 1) for f in FULL_FRACTIONS]
     return report_data(run, stored=False, lengths=lengths), run, reduction
 
