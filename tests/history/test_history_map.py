@@ -38,6 +38,25 @@ def test_stored_map_matches_a_fresh_computation(stored, cell):
         assert _same(row[name], fresh[name], 1e-6), (name, row[name], fresh[name])
 
 
+def test_stored_k0_nc_map_matches_a_fresh_computation(stored):
+    """The cap shaped to k0_nc = 0.47 (nu an unloading ratio): one cell recomputed, and the
+    map's agreement: held / not held everywhere, FE within 1 % of the slice model (nu <= 0.2)."""
+    assert set(stored["k0_nc_maps"]) == {f"{k:g}" for k in hm.MAP_K0_NC} == {"0.47"}
+    m = stored["k0_nc_maps"]["0.47"]
+    keys, cell = list(hm.MAP_GRID), (0.2, 0.1, 0.5, 150.0)
+    row = next(r for r in m["rows"] if tuple(r[k] for k in keys) == cell)
+    over = {"material.k0_nc": 0.47, **dict(zip(keys, cell, strict=True))}
+    fresh = history_pair(hm.map_case(overrides=over))
+    for name in HISTORY_MAP_OUTPUTS:
+        assert _same(row[name], fresh[name], 1e-6), (name, row[name], fresh[name])
+    assert row["held_fem"] == row["held_slices"] == 1.0  # held after a half release
+    assert row["K_L_oedometer"] == pytest.approx(0.47, rel=0.02)
+    s = m["summary"]
+    assert (
+        s["held_agree"] == s["cells"] and 0.99 < s["ratio_nu_le"][0] <= s["ratio_nu_le"][1] < 1.01
+    )
+
+
 def test_the_map_holds_where_the_locked_in_ratio_is_positive(stored):
     """Both models agree on held / not held in every cell; held cells with nu <= 0.2 within
     10 %; nu = 0.32 never held; every held cell is released fully or long enough
@@ -105,7 +124,7 @@ def test_full_grid():
     """320 cells (8.6 min inline on a shared, loaded 2-core machine): every cell answers, FE
     and slice model agree on held / not held everywhere, held cells with nu <= 0.2 within 10 %
     (measured 0.963-1.001)."""
-    data = hm.generate(grid=hm.FULL_GRID)
+    data = hm.generate(grid=hm.FULL_GRID, k0_nc=())
     s = data["summary"]
     assert s["failed"] == s["fem_failed"] == 0 and s["held_agree"] == s["cells"] == 320
     low, high = s["ratio_nu_le"]

@@ -5,9 +5,12 @@ A sweep (:mod:`granucol.studies.running`, resumable from its store) of the study
 Poisson ratio ``material.nu``, ``history.preload``, ``history.release`` and
 ``column.length`` (and any other key, e.g. ``material.k0_nc``), on a case with a free
 bottom (``history.bottom = "free"``) and the coarse 8 x 16 mesh (:data:`MAP_SETTINGS`; a
-user's ``--set`` comes after them). :data:`MAP_GRID` is the map of the report and of
-``granucol mobilize history-map``: 40 cells, about 25 s on one core (FE 0.2-2 s a cell, the
-slice model 0.1-0.3 s). :data:`FULL_GRID` (320 cells) is the slow test's.
+user's ``--set`` comes after them). :data:`MAP_GRID` is the grid of
+``granucol mobilize history-map``: 40 cells, 14-16 s inline on a shared 2-core machine (FE
+0.2-2 s a cell, the slice model 0.1-0.3 s). The report's map (:func:`generate`) is that grid
+of the case's own cap and again of the cap shaped to ``material.k0_nc`` = 0.47
+(:data:`MAP_K0_NC`; the command's ``--set material.k0_nc=0.47``). :data:`FULL_GRID` (320
+cells) is the slow test's.
 
 The report reads the bundled map (``granucol/studies/data/history-map.json``,
 :func:`stored_map`) instead of computing it; :func:`regenerate` (``python -m
@@ -27,6 +30,7 @@ from typing import Any
 __all__ = [
     "FULL_GRID",
     "MAP_GRID",
+    "MAP_K0_NC",
     "MAP_SETTINGS",
     "generate",
     "map_case",
@@ -53,6 +57,9 @@ FULL_GRID: dict[str, tuple] = {
     "history.release": (0.25, 0.5, 0.75, 1.0),
     "column.length": (75.0, 150.0, 225.0, 300.0),
 }
+#: the maps computed besides the cap's own shape: the cap shaped to these oedometric
+#: loading ratios (``material.k0_nc``; 0.47 = nu / (1 - nu) of the thesis's nu = 0.32)
+MAP_K0_NC: tuple[float, ...] = (0.47,)
 #: what every cell of the map shares (before the user's --set)
 MAP_SETTINGS: dict[str, Any] = {"history.bottom": "free", "mesh.nr": 8, "mesh.nz": 16}
 STORED = "history-map.json"
@@ -138,29 +145,40 @@ def map_summary(rows: Sequence[Mapping[str, Any]], nu_held_max: float = 0.2) -> 
     }
 
 
-def generate(
-    case=None,
-    grid: Mapping[str, Sequence] | None = None,
-    on_progress: Callable[[int, int], None] | None = None,
-) -> dict[str, Any]:
-    """The map's data as the report stores it (inline, no store): grid, settings, rows,
-    summary and the seconds it took."""
-    from granucol import __version__
-
-    start = time.perf_counter()
-    base = map_case(case)
-    grid = {k: list(v) for k, v in (grid or MAP_GRID).items()}
+def _computed(base, grid, on_progress) -> dict[str, Any]:
     result = run_history_map(base, grid, executor="inline", on_progress=on_progress)
     rows = [
         {k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in row.items()}
         for row in map_rows(result)
     ]
+    return {"rows": rows, "summary": map_summary(rows)}
+
+
+def generate(
+    case=None,
+    grid: Mapping[str, Sequence] | None = None,
+    k0_nc: Sequence[float] = MAP_K0_NC,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
+    """The map's data as the report stores it (inline, no store): grid, settings, ``rows``
+    and ``summary`` of the case's own cap, ``k0_nc_maps[str(k0)]`` (rows, summary) of the
+    cap shaped to each ``k0_nc``, and the seconds it took."""
+    from granucol import __version__
+
+    start = time.perf_counter()
+    base = map_case(case)
+    grid = {k: list(v) for k, v in (grid or MAP_GRID).items()}
+    data = _computed(base, grid, on_progress)
+    maps = {
+        f"{k0:g}": _computed(base.with_overrides({"material.k0_nc": k0}), grid, on_progress)
+        for k0 in k0_nc
+    }
     return {
         "case": base.name,
         "settings": dict(MAP_SETTINGS),
         "grid": grid,
-        "rows": rows,
-        "summary": map_summary(rows),
+        **data,
+        "k0_nc_maps": maps,
         "seconds": time.perf_counter() - start,
         "granucol_version": __version__,
         "stored": False,

@@ -129,6 +129,10 @@ def map_table(data: dict) -> tuple[list[str], list[list[str]]]:
     return header, body
 
 
+def _range(pair) -> str:
+    return "n/a" if not pair else f"{pair[0]:.3f}-{pair[1]:.3f}"
+
+
 def _held_rows(h: dict) -> list[list[str]]:
     p = h["preload"]
     fe, s, o = h["fem"], h["slices"], h["slices_oedometer"]
@@ -184,6 +188,16 @@ def held_part(h: dict, stored: dict) -> tuple[str, list, list]:
         f"{summary['cells']} cells; over the held cells with nu <= {summary['nu_held_max']:g} "
         f"the FE force is {low:.3f}-{high:.3f} x the slice model's."
     )
+    maps = stored.get("k0_nc_maps", {})
+    for k0, m in maps.items():
+        ms = m["summary"]
+        text += (
+            f" With the cap shaped to the oedometric loading ratio k0_nc = {k0} "
+            "(material.k0_nc; nu is then an unloading-reloading ratio) "
+            f"{ms['held_fem']} of {ms['cells']} cells are held (FE and slice model agree in "
+            f"{ms['held_agree']}; FE / slice model {_range(ms['ratio_nu_le'])} for nu <= "
+            f"{ms['nu_held_max']:g})."
+        )
     header = ["analysis", "sigma_load [MPa]", "F_mob [N]", "/ preload", "FE / this"]
     tables = [
         (
@@ -197,6 +211,14 @@ def held_part(h: dict, stored: dict) -> tuple[str, list, list]:
             *map_table(stored),
         ),
     ]
+    for k0, m in maps.items():
+        tables.append(
+            (
+                f"The held-column map with material.k0_nc = {k0} (stored): sigma_load [MPa], "
+                "FE / slice model, free bottom",
+                *map_table({"grid": stored["grid"], "rows": m["rows"]}),
+            )
+        )
     figures = [
         (
             "The held-column map: sigma_load / preload against nu_ur (FE markers, "
