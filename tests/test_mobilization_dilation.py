@@ -29,8 +29,9 @@ def _case(model: str, limit: float, angle: float = 15.0):
 def test_elastic_fe_force_grows_linearly_with_the_dilation_limit_as_the_slice_model_says():
     """Measured: sigma_load 0.040429 / 0.078466 / 0.116503 MPa at Delta r = 0 / 0.01 / 0.02 mm
     (Janssen with the ICP rise 0.038779 / 0.057311 / 0.075843)."""
-    plain = fem_mobilization(load_case().with_overrides({"material.model": "elastic",
-                                                         "mesh.nr": 8, "mesh.nz": 16}))
+    plain = fem_mobilization(
+        load_case().with_overrides({"material.model": "elastic", "mesh.nr": 8, "mesh.nz": 16})
+    )
     fem = [fem_mobilization(_case("elastic", dr)) for dr in (0.0, 0.01, 0.02)]
     assert fem[0].sigma_load == plain.sigma_load  # Delta r = 0: the plain contact, bit for bit
     s = [f.sigma_load for f in fem]
@@ -48,11 +49,13 @@ def test_elastic_fe_force_grows_linearly_with_the_dilation_limit_as_the_slice_mo
     cylinder = janssen.cylinder_stress_rise(E, nu, R, 0.01) / column.K * (growth - 1)
     rise = s[1] - s[0]
     assert janssen_mobilization(case).sigma_load - janssen_mobilization(
-        _case("elastic", 0.0)).sigma_load == pytest.approx(icp, rel=1e-12)
+        _case("elastic", 0.0)
+    ).sigma_load == pytest.approx(icp, rel=1e-12)
     assert rise / icp == pytest.approx(2.05, abs=0.02)  # (1 + nu) / (1 - nu) = 1.94 ...
     assert rise / cylinder == pytest.approx(1.057, abs=0.01)  # ... and the FE's 4-6 % over
-    assert s[0] / janssen_mobilization(case.with_overrides(
-        {"wall.dilation_limit": 0.0})).sigma_load == pytest.approx(1.043, abs=0.002)
+    assert s[0] / janssen_mobilization(
+        case.with_overrides({"wall.dilation_limit": 0.0})
+    ).sigma_load == pytest.approx(1.043, abs=0.002)
 
 
 @pytest.mark.slow
@@ -73,7 +76,19 @@ def test_a_dilating_wall_is_refused_with_a_history_or_penalty_contact(capsys):
     with pytest.raises(InputError) as err:
         fem_mobilization(case)
     assert err.value.field == "wall.dilation_angle"
-    code = run(["mobilize", "--method", "fem", "--contact", "penalty", "--json",
-                "--set", "wall.dilation_angle=15deg", "--set", "wall.dilation_limit=0.02mm"])
+    code = run(
+        [
+            "mobilize",
+            "--method",
+            "fem",
+            "--contact",
+            "penalty",
+            "--json",
+            "--set",
+            "wall.dilation_angle=15deg",
+            "--set",
+            "wall.dilation_limit=0.02mm",
+        ]
+    )
     assert code == 2
     assert "wall.dilation_angle" in capsys.readouterr().err

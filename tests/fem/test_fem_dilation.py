@@ -60,7 +60,8 @@ def test_rigid_translation_between_platens_closes_the_cylinder_by_g_dil():
         np.testing.assert_allclose(st.stress[:, 1], -2 * LAM * g / R, rtol=1e-10)  # sigma_z
     # the closed form is 1 / (1 - 2 nu) times the ICP cavity's 2 G Delta r / R
     assert cylinder_stress_rise(E, NU, R, dr, axial="strain") == pytest.approx(
-        icp_stress_rise(E, NU, R, dr) / (1 - 2 * NU), rel=1e-14)
+        icp_stress_rise(E, NU, R, dr) / (1 - 2 * NU), rel=1e-14
+    )
 
 
 def test_free_column_on_a_platen_closes_by_delta_r_at_unchanged_axial_stress():
