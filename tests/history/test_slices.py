@@ -71,14 +71,24 @@ def test_a_partial_release_is_held_where_the_closed_form_says(length):
             assert s.sigma_load == pytest.approx(_held_stress(K_L, K_e, length), rel=1e-6)
 
 
+@pytest.mark.parametrize("direction", ["down", "up"])
+@pytest.mark.parametrize("gamma", [0.0, 6.9e-6])
 @pytest.mark.parametrize("over", [{}, {"history.preload": 0.05, "history.release": 0.5}])
-def test_elastic_support_model_is_janssen(over):
-    """Elastic: sigma_r = K_e sigma_z on every branch, so the push is eq 6.7 with K_e."""
-    case = _case(**{"material.model": "elastic", **over})
+def test_elastic_support_model_is_janssen(over, gamma, direction):
+    """Elastic: sigma_r = K_e sigma_z on every branch, so the push is eq 6.7 (with the
+    weight, both directions) with K_e, whatever the history."""
+    case = _case(
+        **{
+            "material.model": "elastic",
+            "material.unit_weight": gamma,
+            "loading.direction": direction,
+            **over,
+        }
+    )
     s = slice_history(case)
     K = 0.32 / 0.68
-    expected = janssen.mobilization_stress(0.010, 0.0, K, MU, R, L, "down")
-    assert s.sigma_load == pytest.approx(expected, rel=1e-6)
+    expected = janssen.mobilization_stress(0.010, gamma, K, MU, R, L, direction)
+    assert s.held and s.sigma_load == pytest.approx(expected, rel=1e-6)
 
 
 def test_force_balance_of_the_held_column_converges():
@@ -138,3 +148,22 @@ def test_a_passive_cone_bound_leaves_the_free_end_nothing():
     s = slice_history(_case(**{**FREE, "material.nu": 0.15, "material.phi": "36 deg"}))
     assert s.passive_ratio is not None and s.passive_ratio > 50
     assert not s.held and s.slides_at_zero_force
+
+
+@pytest.mark.parametrize("preload", [0.1, 0.0])
+def test_with_weight_the_preloaded_column_is_held_and_the_filled_one_falls_out(preload):
+    """0.69 g/cm^3: after the preload the locked-in friction mu c at the free end exceeds
+    the weight (FE within 10 % of the slice model, measured 0.991); after the fill alone
+    it does not (tension at the free end: not held by either)."""
+    over = {
+        **FREE,
+        **COARSE,
+        "material.nu": 0.15,
+        "history.preload": preload,
+        "material.unit_weight": "0.69 g/cm^3",
+    }
+    fe, s = mobilization.fem_mobilization(_case(**over)), slice_history(_case(**over))
+    assert fe.held is s.held is (preload > 0)
+    if preload:
+        assert fe.force == pytest.approx(s.force, rel=0.10)
+        assert fe.force_balance_error < 1e-6
