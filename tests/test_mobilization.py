@@ -32,6 +32,23 @@ def test_fit_recovers_exact_mu_k_with_known_support(tmp_path, direction, gamma):
     assert fit.log_residual_std < 1e-8
 
 
+@pytest.mark.parametrize("q", [0.21, 0.35, 0.6])
+def test_fit_of_a_weight_only_push_up_recovers_mu_k(tmp_path, q):
+    """Pushed up with no top weight (support 0, as the DEM push): the column's weight alone
+    sets sigma_load = gamma R / (2 mu K) [exp(2 mu K L / R) - 1]; the fit starts from the
+    case's mu K, not from log(0)."""
+    gamma = 6.77e-6
+    case = load_case().with_overrides({"loading.direction": "up", "material.unit_weight": gamma})
+    rows = []
+    for length in (75.0, 150.0, 225.0):
+        s = gamma * R / (2 * q) * math.expm1(2 * q * length / R)
+        assert s == pytest.approx(janssen.mobilization_stress(0.0, gamma, q, 1.0, R, length, "up"))
+        rows.append((length, 0.0, repr(s)))
+    path = _write(tmp_path / "m.csv", rows, "length_mm,support_MPa,mobilization_stress_MPa")
+    fit = mobilization.fit_measurements(case, mobilization.read_measurements(path, R))
+    assert fit.mu_K.value == pytest.approx(q, rel=1e-8)
+
+
 def test_fit_recovers_mu_k_and_support_from_several_lengths(tmp_path):
     q, support = 0.25, 0.004
     rows = [(length, repr(support * math.exp(2 * q * length / R)))

@@ -144,9 +144,13 @@ def fit_measurements(case, data: Measurements, fit_support: bool | None = None
     # known support it passes through the origin (one length is enough, no rank warning)
     if fit_s:
         slope, intercept = np.polyfit(data.length, np.log(data.sigma_load), 1)
-    else:
-        y = np.log(data.sigma_load) - np.log(np.maximum(data.support, 1e-300))
+    elif np.all(data.support > 0):
+        y = np.log(data.sigma_load) - np.log(data.support)
         slope, intercept = float(data.length @ y) / float(data.length @ data.length), 0.0
+    else:  # a zero support (pushed up with no top weight): the weight alone, the case's mu K
+        from granucol.janssen.column import column_from_case
+
+        slope, intercept = 2.0 * case.wall.mu * column_from_case(case).K / radius, 0.0
     q0 = max(slope * radius / 2.0, 1e-6)
     x0 = np.array([q0, math.exp(intercept)]) if fit_s else np.array([q0])
     lower = np.full(n_params, 1e-9)
