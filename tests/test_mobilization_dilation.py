@@ -15,7 +15,6 @@ import pytest
 from granucol import janssen
 from granucol.cases import load_case
 from granucol.cli import run
-from granucol.errors import InputError
 from granucol.mobilization import fem_mobilization, janssen_mobilization
 
 
@@ -71,11 +70,7 @@ def test_cap_column_compacts_the_closure_away():
     assert janssen_mobilization(_case("cap", 0.02)).sigma_load > 1.9 * base.sigma_load
 
 
-def test_a_dilating_wall_is_refused_with_a_history_or_penalty_contact(capsys):
-    case = _case("elastic", 0.02).with_overrides({"history.preload": 0.05})
-    with pytest.raises(InputError) as err:
-        fem_mobilization(case)
-    assert err.value.field == "wall.dilation_angle"
+def test_a_dilating_wall_is_refused_with_penalty_contact(capsys):
     code = run(
         [
             "mobilize",

@@ -22,6 +22,7 @@ from granucol.cli import fem as _fem  # noqa: F401
 from granucol.cli import fit as _fit  # noqa: F401
 from granucol.cli import fit_all as _fit_all  # noqa: F401
 from granucol.cli import fourier_bessel as _fourier_bessel  # noqa: F401
+from granucol.cli import gap as _gap  # noqa: F401
 from granucol.cli import history_map as _history_map  # noqa: F401
 from granucol.cli import janssen as _janssen  # noqa: F401
 from granucol.cli import mobilize as _mobilize  # noqa: F401

@@ -185,7 +185,6 @@ def fem_mobilization(
     from granucol.mobilization.history import fem as history_fem
 
     if history_fem.history_given(case):  # a preload or a free bottom: granucol.mobilization.history
-        _no_dilation_with_history(case)
         return history_fem.history_mobilization(case, control, contact, rough_platen,
                                                 tolerance, on_step)
     run = MobilizationRun(case, control, contact, rough_platen)
@@ -206,13 +205,6 @@ def fem_mobilization(
         good, a, b = _bracket_equilibrium(run, trace, run.system.initial_state(), sigma_j)
         onset = _bisect_equilibrium(run, trace, good, a, b, tolerance)
     return _result(run, trace, onset, time.perf_counter() - start_time)
-
-
-def _no_dilation_with_history(case) -> None:
-    """A dilating wall is modelled for the support model without a history (exit 2 else)."""
-    if case.wall.dilation_angle > 0 and case.wall.dilation_limit > 0:
-        raise InputError("a dilating wall is modelled without a load history (history.preload "
-                         "= 0, history.bottom = support)", field="wall.dilation_angle")
 
 
 def _bracket_equilibrium(run: MobilizationRun, trace: Trace, state, sigma_j: float):

@@ -123,13 +123,11 @@ class HistoryRun:
 def run_history(case, contact: str = "exact",
                 on_step: Callable[[Increment], None] | None = None) -> HistoryRun:
     """Fill, preload, release and the far-end stage of the case (:mod:`.fem`)."""
-    from granucol.fem import WallContact
-    from granucol.fem.problems import material_of, mesh_from_case
+    from granucol.fem.problems import material_of, mesh_from_case, wall_of
     from granucol.mobilization.fem_result import MOBILIZATION_MESH
 
     mesh = mesh_from_case(case, case.column.length, MOBILIZATION_MESH)
-    run = HistoryRun(case, mesh, material_of(case),
-                     WallContact(mu=case.wall.mu, method=contact), on_step=on_step)
+    run = HistoryRun(case, mesh, material_of(case), wall_of(case, contact), on_step=on_step)
     top_now = _load_stages(run)
     _far_end_stage(run, top_now)
     return run
