@@ -315,3 +315,24 @@ def test_material_point_section_names_the_cap_r_the_material_runs():
     loaded = np.argmax(-oedo.stress[:, 1])
     ratio = oedo.stress[loaded, 0] / oedo.stress[loaded, 1]
     assert ratio == pytest.approx(0.47, rel=0.02)
+
+
+def test_gap_section_holds_the_side_by_side_table_and_the_verdict(report_file):
+    path, sections = report_file
+    sec = _section(sections, "Why the experiments are 3-5 x the models")
+    caption, header, body = sec.tables[0]
+    assert header[-1] == "/ support model"
+    mechanisms = {r[0] for r in body}
+    assert mechanisms == {"support model", "held column", "dilating wall", "DEM"}
+    # Janssen's support row is the reference itself; every ratio is sigma_load / reference
+    janssen = next(r for r in body if r[1] == "Janssen (eq 6.7)")
+    assert float(janssen[5]) == 1.0
+    ref = float(janssen[4])
+    for r in body:
+        if r[4] and r[5]:
+            assert float(r[5]) == pytest.approx(float(r[4]) / ref, rel=5e-3)  # 3 digits
+    verdicts = {r[0]: r for r in sec.tables[1][2]}
+    assert verdicts["support model"][2] == "no"
+    row = next(r for r in sec.rows if r.reference == "section 6.3.3")
+    assert row.thesis == "3-5 x"
+    assert len(_section_images(path.read_text(encoding="utf-8"), sec.title)) == 1

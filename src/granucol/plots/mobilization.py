@@ -149,3 +149,26 @@ def study_lines(ds, key: str, grid: dict, measured=None, measured_label: str | N
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     return fig
+
+
+def mechanism_ratios(rows, band: tuple[float, float]):
+    """Each mechanism's sigma_load over the support model's, one bar a row, with the
+    measured band (thesis section 6.3.3) shaded; rows of the material's models filled, the
+    bounds (elastic column, Janssen's prescribed rise) open."""
+    shown = [r for r in rows if r.ratio is not None]
+    fig, ax = _figure((8.5, 0.22 * len(shown) + 1.6))
+    y = np.arange(len(shown))[::-1]
+    colours = {m: f"C{i}" for i, m in enumerate(dict.fromkeys(r.mechanism for r in shown))}
+    for yi, r in zip(y, shown, strict=True):
+        bound = r.model.startswith(("FE elastic", "Janssen"))
+        ax.barh(yi, r.ratio, color="none" if bound else colours[r.mechanism],
+                edgecolor=colours[r.mechanism], hatch="//" if bound else None)
+    ax.axvspan(*band, color="0.85", zorder=0, label=f"measured {band[0]:g}-{band[1]:g} x")
+    ax.set_yticks(y, [f"{r.model}: {r.inputs}".replace(" released, bottom free", ", free")
+                      for r in shown], fontsize=6)
+    ax.set_xlabel("sigma_load / Janssen support model")
+    for m, c in colours.items():
+        ax.barh(np.nan, 0, color=c, label=m)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(True, axis="x", alpha=0.3)
+    return fig

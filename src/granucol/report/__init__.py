@@ -24,6 +24,7 @@ from granucol.report.model import Row, Section, fmt
 from granucol.report.sections.dem import dem_section
 from granucol.report.sections.fem import fem_long_column_section, fem_uniaxial_section
 from granucol.report.sections.fourier_bessel import fourier_bessel_section
+from granucol.report.sections.gap import gap_section
 from granucol.report.sections.history import history_section
 from granucol.report.sections.janssen import janssen_section
 from granucol.report.sections.material_point import material_point_section
@@ -40,6 +41,7 @@ SECTIONS: list[tuple[SectionFunction, str]] = [
     (fem_uniaxial_section, "FEM uniaxial strain test"),
     (mobilization_section, "Mobilization force by FEM"),
     (history_section, "Mobilization after a load history"),
+    (gap_section, "Why the experiments are 3-5 x the models"),
     (dem_section, "Discrete element cross-check"),
 ]
 
