@@ -256,3 +256,23 @@ def test_overflow_in_bounds_names_the_range():
     with pytest.raises(InputError) as info:
         j.mobilization_bounds(0.01, 0.0, R, L, mu_range=(0.3, 1000.0), K_range=(0.4, 0.5))
     assert info.value.field == "mu_range"
+
+
+def test_k_rule_k0_nc_takes_the_measured_loading_ratio(cli):
+    """janssen.K = "k0_nc": K is material.k0_nc (the cap's loading ratio, nu then nu_ur), and
+    the mobilization stress is eq 6.7 with it; without material.k0_nc it exits 2."""
+    import math
+
+    from granucol.janssen.column import case_k
+    from granucol.mobilization.janssen import janssen_mobilization
+
+    case = load_case("alumina-pmma", {"janssen.K": "k0_nc", "material.k0_nc": 0.47,
+                                      "material.nu": 0.2})
+    assert case_k(case) == 0.47
+    s = janssen_mobilization(case)["sigma_load"]
+    c = case.column
+    assert s == pytest.approx(case.loading.support * math.exp(2 * 0.36 * 0.47 * c.length
+                                                             / c.radius), rel=1e-12)
+    code, out, err = cli("janssen", "--set", "janssen.K=k0_nc", "--json")
+    assert code == 2 and out == ""
+    assert "janssen.K" in err and "material.k0_nc" in err

@@ -17,7 +17,9 @@ DPMatching = Literal["outer", "inner", "plane-strain"]
 DP_MATCHINGS: tuple[str, ...] = get_args(DPMatching)
 
 #: rules for the Janssen lateral stress ratio K (``janssen.K``; ``elastic`` is nu / (1 - nu))
-KRule = Literal["elastic", "rankine-active", "rankine-passive", "jaky", "en1991-4", "as3774"]
+KRule = Literal[
+    "elastic", "rankine-active", "rankine-passive", "jaky", "en1991-4", "as3774", "k0_nc"
+]
 K_RULES: tuple[str, ...] = get_args(KRule)
 
 

@@ -105,8 +105,9 @@ def test_top_stress(case) -> float:
 
 
 def _k(case) -> float:
-    return janssen.k_value(case.janssen.K, nu=case.material.nu, phi_rad=case.material.phi_rad,
-                           mu=case.wall.mu)
+    from granucol.janssen.column import case_k
+
+    return case_k(case)
 
 
 def parameters(case, mode: str = "janssen") -> DemParameters:

@@ -137,8 +137,6 @@ def resolve_k(case: Any) -> float:
 
     :func:`granucol.janssen.k_value`: ``elastic`` = nu / (1 - nu) (eq 2.22).
     """
-    from granucol.janssen import k_value
+    from granucol.janssen.column import case_k
 
-    return float(
-        k_value(case.janssen.K, nu=case.material.nu, phi_rad=case.material.phi_rad, mu=case.wall.mu)
-    )
+    return float(case_k(case))

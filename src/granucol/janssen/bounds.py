@@ -59,7 +59,7 @@ def mobilization_bounds(
         params = [(m, k, None) for m in mus for k in np.linspace(K_lo, K_hi, 41)]
     else:
         rule = K_rule or "rankine-active"
-        if rule == "elastic" or not isinstance(rule, str):
+        if rule in ("elastic", "k0_nc") or not isinstance(rule, str):
             raise InputError("a phi range needs a phi-based K rule", field="janssen.K")
         p_lo, p_hi = sorted(phi_range_rad)  # type: ignore[arg-type]
         params = []

@@ -257,12 +257,19 @@ def spring_design(
 
 
 # ------------------------------------------------------------------ case API
+def case_k(case) -> float:
+    """The case's ``janssen.K``: a number or a rule of :func:`k_value` on its material and
+    wall (``k0_nc``: ``material.k0_nc``)."""
+    m = case.material
+    return k_value(case.janssen.K, nu=m.nu, phi_rad=m.phi_rad, mu=case.wall.mu,
+                   k0_nc=getattr(m, "k0_nc", None))
+
+
 def column_from_case(case, dilation: bool = False) -> JanssenColumn:
     """The constant-K, constant-mu Janssen column of a :class:`granucol.cases.Case`;
     ``dilation``: with the wall stress rise of its dilating wall
     (:func:`~granucol.janssen.formulas.dilation_stress_rise`, 0 where it does not dilate)."""
-    K = k_value(case.janssen.K, nu=case.material.nu, phi_rad=case.material.phi_rad,
-                mu=case.wall.mu)
+    K = case_k(case)
     rise = dilation_stress_rise(case) if dilation else 0.0
     return JanssenColumn(case.column.radius, K, case.wall.mu, case.material.unit_weight,
                          wall_stress_rise=rise)  # fmt: skip

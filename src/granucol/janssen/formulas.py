@@ -24,6 +24,7 @@ def k_value(
     nu: float | None = None,
     phi_rad: float | None = None,
     mu: float | None = None,
+    k0_nc: float | None = None,
 ) -> float:
     """Lateral stress ratio from a number or a named rule.
 
@@ -34,6 +35,8 @@ def k_value(
     ``en1991-4``         1.1 (1 - sin phi)   (EN 1991-4 eq 4.7, K_m)
     ``as3774``           [1 + sin^2 phi - 2 sqrt(sin^2 phi - mu^2 cos^2 phi)]
                          / (4 mu^2 + cos^2 phi)   (Walker; AS 3774)
+    ``k0_nc``            material.k0_nc, the measured loading ratio the cap is shaped to
+                         (where nu is the unloading-reloading ratio, nu / (1 - nu) is not K)
     """
     if not isinstance(K, str):
         value = float(K)
@@ -53,6 +56,10 @@ def k_value(
         return nu / (1.0 - nu)
     if rule not in K_RULES:
         raise InputError(f"unknown rule {K!r}", field="janssen.K")
+    if rule == "k0_nc":
+        if k0_nc is None:
+            raise InputError("rule 'k0_nc' needs material.k0_nc", field="janssen.K")
+        return float(k0_nc)
     if phi_rad is None:
         raise InputError(f"rule {rule!r} needs material.phi", field="janssen.K")
     s = math.sin(phi_rad)
