@@ -216,7 +216,42 @@ def V(printed: str, get: Callable[[], float], kind: str = "round", rel: float = 
     return Value(printed, get, kind, rel)
 
 
+HELD_K0_NC = ("--set", "mesh.nr=8", "--set", "mesh.nz=16", "--set", "material.k0_nc=0.4706",
+              "--set", "material.nu=0.15", "--set", "history.preload=0.2MPa",
+              "--set", "history.release=1", "--set", "history.bottom=free")
+DILATING_005 = ("wall.dilation_angle=15deg", "wall.dilation_limit=0.05mm")
+
+
+def _held_k0_nc() -> dict[str, Any]:
+    return fem_mobilize(*HELD_K0_NC)
+
+
 # --------------------------------------------------------------------- physical checks
+
+
+def _held_column_closed_form() -> None:
+    """A weightless held column: p [1 - exp(-2 mu (K_L - K_e) L / R)] (the slice model's
+    closed form, docs/mobilization.md), held, and its force balance."""
+    data = _held_k0_nc()
+    sl = data["slice_history"]
+    assert data["held"] and sl["held"] and abs(data["force_balance_error"]) < 1e-6
+    k_l, k_e = sl["K_L"], sl["K_e"]
+    assert math.isclose(k_e, 0.15 / 0.85, rel_tol=1e-12)
+    closed = 0.2 * (1 - math.exp(-2 * 0.36 * (k_l - k_e) * 150.0 / 37.5))
+    # 1.2 % apart: the closed form takes K_L at the top stress, the slices along the column
+    # (the cap shaped at small stress drifts towards nu / (1 - nu) as the stress grows)
+    assert math.isclose(sl["sigma_load"], closed, rel_tol=0.02)
+    assert math.isclose(data["sigma_load"], sl["sigma_load"], rel_tol=0.10)
+
+
+def _dilating_janssen_closed_form() -> None:
+    """(sigma_s + rise / K) exp(2 mu K L / R) - rise / K with the ICP rise 4 G Delta r / D."""
+    data = janssen_mobilize(*DILATING_005)
+    K, mu = 0.32 / 0.68, 0.36
+    rise = 4 * (15.0 / (2 * 1.32)) * 0.05 / 75.0
+    assert math.isclose(data["dilation"]["wall_stress_rise"], rise, rel_tol=1e-12)
+    expected = (0.010 + rise / K) * math.exp(2 * mu * K * 150.0 / 37.5) - rise / K
+    assert math.isclose(data["sigma_load"], expected, rel_tol=1e-10)
 
 
 def _janssen_closed_form() -> None:
@@ -728,6 +763,19 @@ ROWS: tuple[Row, ...] = (
             V("0.12", lambda: 100 * (1 - cli("mobilize", "--method", "fourier-bessel")[
                 "sigma_load"] / elastic_fem_mobilize()["sigma_load"])),
         ), slow=True),
+    Row("mobilization-gap-held", "fem-mobilization",
+        "experiments over the models: held column", (
+            V("0.11894", lambda: _held_k0_nc()["sigma_load"]),
+            V("0.11827", lambda: _held_k0_nc()["slice_history"]["sigma_load"]),
+            V("3.07", lambda: _held_k0_nc()["sigma_load"]
+              / janssen_mobilize()["sigma_load"]),
+        ), physics=_held_column_closed_form),
+    Row("mobilization-gap-dilation", "fem-mobilization",
+        "experiments over the models: dilating wall", (
+            V("0.13144", lambda: janssen_mobilize(*DILATING_005)["sigma_load"]),
+            V("3.39", lambda: janssen_mobilize(*DILATING_005)["sigma_load"]
+              / janssen_mobilize()["sigma_load"]),
+        ), physics=_dilating_janssen_closed_form),
     # ------------------------------------------------------------------- studies
     Row("study-same-day-scatter", "studies", "same-day scatter of the mobilization force", (
         V("33.5", lambda: 100 * _scatter()["summary"]["force"]["cov"]),
