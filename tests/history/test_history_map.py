@@ -120,6 +120,7 @@ def test_cli_history_map_bad_input_exits_2(cli, tmp_path, args, field):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_full_grid():
     """320 cells (8.6 min inline on a shared, loaded 2-core machine): every cell answers, FE
     and slice model agree on held / not held everywhere, held cells with nu <= 0.2 within 10 %
