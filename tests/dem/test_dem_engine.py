@@ -74,7 +74,9 @@ def test_mobilize_balance_overlap_and_jamming(mobilized):
     mean_static = np.median(np.abs(mobilized.piston - mobilized.wall - mobilized.weight)
                             / mobilized.piston)
     assert mean_static < 0.05
-    assert payload["max_overlap"] < 0.01
+    # the auto stiffness aims at 0.5 % of d at the expected stress; the jamming peaks of this
+    # push, a tube four grains wide pushed fast (I = 5e-3) to its plateau, reach about twice
+    assert payload["max_overlap"] < 0.015
     assert payload["force"] > 2 * payload["weight"]  # jammed: the wall holds several weights
     assert payload["sigma_load"] == pytest.approx(payload["force"] / (math.pi * 144))
     lo, hi = payload["stick_slip_band"]

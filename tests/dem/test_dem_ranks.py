@@ -66,10 +66,12 @@ def test_push_on_two_ranks_agrees_with_one_rank(one_rank):
     static = np.median(np.abs(split.static_residual()) / split.piston)
     assert static < 0.05  # piston = wall friction + weight, to the grains' inertia
     assert split.onset is not None and serial.onset is not None
+    # F_mob is the largest force up to where the force stopped rising (the top of the
+    # stick-slip band): the two agree to within the band's width
     lo, hi = serial.band
-    assert lo <= split.force <= hi
     lo2, hi2 = split.band
-    assert lo2 <= serial.force <= hi2
+    assert abs(split.force - serial.force) <= max(hi - lo, hi2 - lo2)
+    assert lo <= split.force_onset <= hi and lo2 <= serial.force_onset <= hi2
     assert split.max_overlap < 0.01
 
 

@@ -28,6 +28,17 @@ sample reads is reduced over the ranks by LAMMPS (computes, group functions), th
 overlap is found by each rank for its own atoms against its own and ghost atoms, and the
 grains' state is gathered from all ranks in atom-id order (:class:`granucol.dem.engine.
 Session`). The commands are those of :mod:`granucol.dem.deck`.
+
+A block of ``output_every`` steps is one ``run``; a sample reads a few global numbers and
+the largest overlap (:func:`local_overlap`, the one number computed in Python: the
+contact force of ``compute pair/local`` over kn would be LAMMPS's, but its ``single()``
+calls rescale the sliding contacts' tangential history and so change the run: a settling
+fill measured that way every block ends 2-3 % looser); a relaxation runs up to
+:data:`RELAX_CHUNK` blocks per call, stopped by LAMMPS (``fix halt``) at the end of the
+first block whose grains are at rest. ``skin`` (a fraction of the largest grain diameter)
+sets the neighbour skin: 0.2 for a fill, whose grains fall; the quasi-static tests take
+:data:`QUASI_STATIC_SKIN`, with which the neighbour lists are rebuilt as rarely and hold
+fewer pairs.
 """
 
 from __future__ import annotations
@@ -45,6 +56,10 @@ from granucol.dem.engine import GRAVITY, MM, Session, write_data_file
 from granucol.dem.params import DemParameters
 
 hooke = deck.hooke
+#: blocks a relaxation runs per LAMMPS call (stopped earlier by fix halt once at rest)
+RELAX_CHUNK = 10
+#: neighbour skin of the quasi-static tests, a fraction of the largest grain diameter
+QUASI_STATIC_SKIN = 0.05
 
 
 @dataclass
@@ -117,7 +132,8 @@ class Column:
     def __init__(self, params: DemParameters, positions: np.ndarray, diameters: np.ndarray,
                  solid_density: float, *, plate: bool = False, disc: bool = False,
                  output_every: int = 200, threads: int = 1, box_top: float | None = None,
-                 box_bottom: float | None = None, top_grains: float = 2.0):
+                 box_bottom: float | None = None, top_grains: float = 2.0,
+                 skin: float | None = None):
         self.p = params
         self.solid_density = solid_density
         self.output_every = int(output_every)
@@ -134,6 +150,8 @@ class Column:
         self.session = Session(threads=threads)
         self._read_data(x, dia, np.full(len(dia), solid_density), types, box)
         self._define_contacts()
+        if skin is not None:
+            self.session(f"neighbor {skin * params.d_max * MM:.8g} bin")
         if self.has_plane:
             self._define_plane()
         self.tube_velocity = 0.0
@@ -149,10 +167,16 @@ class Column:
             self.session(f"neigh_modify exclude type {pair}")
         self.top_ids, self.bottom_ids = _end_ids(positions, top_grains * d)
         self.session(deck.probes(self.top_ids, self.bottom_ids))
+        # a run ends at the first block end whose kinetic energy is below settle_below
+        # (J; -1, never, outside a relaxation): blocks end where the runs end anyway
+        self.session(f"variable settle_below equal -1\nvariable settle equal c_ke<v_settle_below"
+                     f"\nfix settle all halt {self.output_every} v_settle > 0.5 error soft "
+                     f"message no")
         self.session(deck.balance(self.session.size))
         self._define_averages()
         self.weight = self.session.variable("grain_mass") * GRAVITY
         self._last_momentum = 0.0
+        self._last_time = self.session.time
         self._dirty = True
 
     # ---------------------------------------------------------------- setup
@@ -301,9 +325,10 @@ class Column:
         s = self.session
         vec = s.fix_vector("averages", 5)
         momentum = s.variable("grain_momentum")
-        interval = self.output_every * self.dt
+        now = s.time
+        interval = now - self._last_time if now > self._last_time else self.output_every * self.dt
         rate = (momentum - self._last_momentum) / interval
-        self._last_momentum = momentum
+        self._last_momentum, self._last_time = momentum, now
         piston_z = s.compute_scalar("zplate") / MM if self.has_plate else 0.0
         top_z = piston_z if self.has_plate else s.compute_scalar("ztop") / MM
         return Sample(time=s.time, tube=float(vec[0]), bottom=float(vec[1]),
@@ -347,8 +372,12 @@ class Column:
 
     def relax(self, max_time: float, min_time: float = 0.0, tolerance: float = 1e-4,
               on_block=None) -> Sample:
-        """Run until the grains are at rest (kinetic energy) or ``max_time`` (s) has passed."""
+        """Run until the grains are at rest (:meth:`settled`, checked at the end of every
+        block) or ``max_time`` (s) has passed, at least ``min_time``. Past ``min_time`` the
+        blocks run :data:`RELAX_CHUNK` at a time, LAMMPS stopping the run (``fix halt``) at
+        the first block end at rest: the same block as one check per block would stop at."""
         start = self.session.time
+        block = self.output_every * self.dt
         sample = self.run_block()
         while True:
             if on_block is not None:
@@ -356,7 +385,24 @@ class Column:
             elapsed = self.session.time - start
             if elapsed >= max_time or (elapsed >= min_time and self.settled(sample, tolerance)):
                 return sample
-            sample = self.run_block()
+            if elapsed < min_time:
+                sample = self.run_block()
+                continue
+            left = max(1, math.ceil((max_time - elapsed) / block - 1e-9))
+            sample = self._run_until_settled(min(RELAX_CHUNK, left), tolerance)
+
+    def _run_until_settled(self, blocks: int, tolerance: float) -> Sample:
+        """Up to ``blocks`` blocks, halted by LAMMPS at the first block end with the kinetic
+        energy below ``tolerance`` m g d per grain (in all: ``tolerance`` x weight x d)."""
+        threshold = tolerance * self.weight * self.p.diameter * MM  # J
+        self.session(f"variable settle_below equal {threshold:.10g}")
+        steps = blocks * self.output_every
+        self.session.lmp.command(f"run {steps} post no" if self._dirty
+                                 else f"run {steps} pre no post no")
+        self._dirty = False
+        # a halted run leaves LAMMPS's timer timed out: every later run would stop at once
+        self.session("variable settle_below equal -1\ntimer timeout off")
+        return self.sample()
 
     def close(self) -> None:
         self.session.close()

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from granucol.dem.column import Column, Packing, Sample
+from granucol.dem.column import QUASI_STATIC_SKIN, Column, Packing, Sample
 from granucol.dem.mobilize_result import MobilizeTest
 from granucol.dem.params import DemParameters
 from granucol.dem.plateau import (
@@ -125,7 +125,7 @@ def _push_up(p, packing, top_stress, preload, push: _Push, threads, output_every
     history: list[dict] = []
     on_block = push.on_block
     with Column(p, packing.positions, packing.diameters, packing.solid_density, plate=plate,
-                threads=threads, output_every=output_every,
+                threads=threads, output_every=output_every, skin=QUASI_STATIC_SKIN,
                 box_top=float(packing.positions[:, 2].max()) + 6 * p.diameter) as column:
         probes = Probes(column)
         if plate:
@@ -241,7 +241,7 @@ def _push_down(p, packing, support, preload, release, push: _Push, threads, outp
     d = p.diameter
     with Column(p, packing.positions, packing.diameters, packing.solid_density, plate=True,
                 disc=support is not None, threads=threads, output_every=output_every,
-                box_top=float(packing.positions[:, 2].max()) + 6 * d,
+                skin=QUASI_STATIC_SKIN, box_top=float(packing.positions[:, 2].max()) + 6 * d,
                 box_bottom=-(push.max_displacement + 4 * d)) as column:
         probes = Probes(column)
         history = _history_down(column, p, packing, preload, release, area, push.on_block)

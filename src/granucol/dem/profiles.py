@@ -25,10 +25,6 @@ law (thesis eq 2.12).
 Every quantity is a sum over atoms reduced by LAMMPS over all MPI ranks; Python reads the
 bins' columns (one call each) and converts to MPa.
 
-The largest overlap is LAMMPS's too: the largest normal contact force over kn for the
-contacts between spheres (``compute pair/local force``, the Hookean overlap, equal to the
-geometric one up to the damping force, which a quasi-static packing does not carry), and
-the geometric overlap with the tube and the bottom plane (atom-style variables).
 """
 
 from __future__ import annotations
@@ -75,30 +71,6 @@ compute prof_stress grains stress/atom NULL pair
 {bins}
 fix profile grains ave/chunk {every} {samples} {output_every} prof_bins {values} norm all
 {reads}"""
-
-
-def overlap_commands(radius: float) -> str:
-    """The largest contact force between spheres and the largest overlaps with the tube
-    and the bottom plane z = 0 (m; LAMMPS ``units si``, mm in)."""
-    return f"""
-compute ovl_pair all pair/local force
-compute ovl_pair_max all reduce max c_ovl_pair inputs local
-variable ovl_tube atom sqrt(x*x+y*y)+radius-{radius * MM:.10g}
-variable ovl_plane atom radius-z
-compute ovl_walls grains reduce max v_ovl_tube v_ovl_plane
-"""
-
-
-def largest_overlap(lmp, stiffness: float, plane: bool) -> float:
-    """mm: the largest overlap of any contact now (``stiffness`` kn in N/mm)."""
-    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR, LMP_TYPE_VECTOR
-
-    pair = lmp.extract_compute("ovl_pair_max", LMP_STYLE_GLOBAL, LMP_TYPE_SCALAR)
-    walls = lmp.extract_compute("ovl_walls", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
-    worst = max(float(pair) / (stiffness * 1e3), float(walls[0]))
-    if plane:
-        worst = max(worst, float(walls[1]))
-    return max(worst, 0.0) / MM
 
 
 def read_profile(lmp) -> np.ndarray:
