@@ -32,8 +32,9 @@ Session`). The commands are those of :mod:`granucol.dem.deck`.
 A block of ``output_every`` steps is one ``run``; a sample reads a few global numbers and
 the largest overlap (:func:`local_overlap`, the one number computed in Python: the
 contact force of ``compute pair/local`` over kn would be LAMMPS's, but its ``single()``
-calls rescale the sliding contacts' tangential history and so change the run: a settling
-fill measured that way every block ends 2-3 % looser); a relaxation runs up to
+calls change the sliding contacts' tangential history and so the run: a 30 mm fill of
+the 12 mm tube measured that way every block settled to phi = 0.507 instead of 0.520); a
+relaxation runs up to
 :data:`RELAX_CHUNK` blocks per call, stopped by LAMMPS (``fix halt``) at the end of the
 first block whose grains are at rest. ``skin`` (a fraction of the largest grain diameter)
 sets the neighbour skin: 0.2 for a fill, whose grains fall; the quasi-static tests take
