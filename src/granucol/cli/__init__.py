@@ -17,6 +17,7 @@ import typer
 from granucol.cli import cases as _cases  # noqa: F401
 from granucol.cli import constitutive as _constitutive  # noqa: F401
 from granucol.cli import dem as _dem  # noqa: F401
+from granucol.cli import dem_cluster as _dem_cluster  # noqa: F401
 from granucol.cli import export as _export  # noqa: F401
 from granucol.cli import fem as _fem  # noqa: F401
 from granucol.cli import fit as _fit  # noqa: F401

@@ -30,6 +30,7 @@ from granucol.cli.dem_results import (
     render_mobilize,
     resumed_note,
 )
+from granucol.cli.dem_cost import DryRunOption, dry_run
 from granucol.errors import InputError
 
 dem_app = command_group("dem", "Discrete element cross-check on LAMMPS: the column as grains.")
@@ -211,7 +212,8 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                                                         help="Fill heights measured.")] = 8,
                     resume: ResumeOption = False,
                     keep_checkpoint: KeepCheckpointOption = False,
-                    ranks: RanksOption = None, seeds: SeedsOption = None) -> None:
+                    ranks: RanksOption = None, seeds: SeedsOption = None,
+                    dry_run_: DryRunOption = False) -> None:
     """The Janssen test: apparent mass against fill height, fitted Janssen length and mu K;
     the wall's K = sigma_r / sigma_z and its friction, the stress profiles."""
     from granucol.dem.outputs import write_series, write_snapshot
@@ -223,6 +225,8 @@ def janssen_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
     c, outputs = _prepare(case, set_, out, threads, resume)
     n_seeds = _seeds(c, seeds)
     runner = _engine(c, ranks)
+    if dry_run_:
+        return dry_run(c, "janssen", c.dem.ranks if ranks is None else ranks, as_json, stages)
     _checked(c, "janssen", "dem janssen")
     store = _stages(outputs, "janssen", {"case": c.model_dump(), "stages": stages})
     snapshots: list = []
@@ -281,7 +285,7 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                      resume: ResumeOption = False,
                      keep_checkpoint: KeepCheckpointOption = False,
                      ranks: RanksOption = None, reduce: ReduceOption = False,
-                     seeds: SeedsOption = None) -> None:
+                     seeds: SeedsOption = None, dry_run_: DryRunOption = False) -> None:
     """Push the case's column (loading.direction: up, Fig 4.14, or down); F_mob where the
     force has stopped rising, the wall's radial stress before the push and at sliding."""
     from granucol import dem
@@ -297,6 +301,8 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
     n_seeds = _seeds(c, seeds)
     runner = _engine(c, ranks)
     run, reduction = dem.reduced_case(c, reduce=reduce)
+    if dry_run_:
+        return dry_run(run, "mobilize", c.dem.ranks if ranks is None else ranks, as_json)
     _checked(run, "mobilize", "dem mobilize")
     store = _stages(outputs, "mobilize", {"case": run.model_dump(), "speed": v,
                                           "inertial_number": inertial})

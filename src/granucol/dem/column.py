@@ -227,7 +227,7 @@ class Column:
     def set_tube_velocity(self, velocity_mm_s: float) -> None:
         """Move the tube along its axis (mm/s, + up); the wall contacts restart."""
         self.session(deck.averages_removed())
-        self.session(deck.tube_removed(self.tube_velocity))
+        self.session(deck.tube_removed(bool(self.tube_velocity)))
         self._define_tube(velocity_mm_s)
         self._define_averages()
         self.tube_velocity = velocity_mm_s

@@ -34,18 +34,21 @@ def hooke(p: DemParameters, mu: float) -> str:
     )
 
 
-def box(data_file: str, ranks: int = 1) -> str:
+def box(data_file: str, ranks: int | str = 1) -> str:
     """Units, atom style and the atoms of ``data_file``; on several ranks the box is cut
-    into ``ranks`` slabs along the column's axis (``processors 1 1 N``)."""
-    slabs = f"processors 1 1 {ranks}\n" if ranks > 1 else ""
+    into ``ranks`` slabs along the column's axis (``processors 1 1 N``; ``"*"``: as many
+    as the job has ranks)."""
+    slabs = f"processors 1 1 {ranks}\n" if ranks != 1 else ""
     return (
         f"units si\natom_style sphere\natom_modify map array\nboundary f f f\n"
         f"newton off\ncomm_modify vel yes\n{slabs}read_data {data_file}\n"
     )
 
 
-def contacts(p: DemParameters, dt: float) -> str:
-    """Neighbour lists, the grain contact law, the groups, time integration and gravity."""
+def contacts(p: DemParameters, dt: float | str) -> str:
+    """Neighbour lists, the grain contact law, the groups, time integration and gravity
+    (``dt`` in s, or a LAMMPS expression such as ``"${timestep_s}"``)."""
+    dt = dt if isinstance(dt, str) else f"{dt:.8g}"
     return f"""
 neighbor {0.2 * p.d_max * MM:.8g} bin
 neigh_modify delay 0 every 1 check yes
@@ -54,7 +57,7 @@ pair_coeff * * {hooke(p, p.particle_friction)}
 group grains type {GRAIN}
 group plate type {PLATE}
 group disc type {DISC}
-timestep {dt:.8g}
+timestep {dt}
 fix integrate grains nve/sphere
 fix gravity grains gravity {GRAVITY} vector 0 0 -1
 variable zero equal 0.0
@@ -80,15 +83,18 @@ def plane(p: DemParameters) -> str:
     )
 
 
-def tube(p: DemParameters, velocity_mm_s: float = 0.0, since: float = 0.0) -> str:
+def tube(
+    p: DemParameters, velocity_mm_s: float = 0.0, since: float = 0.0, motion: str | None = None
+) -> str:
     """The tube of radius R, moving along its axis at ``velocity_mm_s`` (+ up) from the
-    simulated time ``since`` (s) on; its force on each grain ``f_tube[2:4]``."""
-    move = ""
-    if velocity_mm_s:
+    simulated time ``since`` (s) on, or by ``motion`` (a LAMMPS expression of its
+    displacement, m); its force on each grain ``f_tube[2:4]``."""
+    move = head = ""
+    if motion is None and velocity_mm_s:
+        motion = f"{velocity_mm_s * MM:.10g}*(time-{since:.10g})"
+    if motion is not None:
         move = " move NULL NULL v_tube_z"
-        head = f"variable tube_z equal {velocity_mm_s * MM:.10g}*(time-{since:.10g})\n"
-    else:
-        head = ""
+        head = f"variable tube_z equal {motion}\n"
     return (
         f"{head}region tube cylinder z 0 0 {p.radius * MM:.10g} INF INF side in{move} "
         f"units box\nfix tube grains wall/gran/region granular "
@@ -96,9 +102,9 @@ def tube(p: DemParameters, velocity_mm_s: float = 0.0, since: float = 0.0) -> st
     )
 
 
-def tube_removed(velocity_mm_s: float) -> str:
-    """Undo :func:`tube` (its wall contacts are lost)."""
-    tail = "variable tube_z delete\n" if velocity_mm_s else ""
+def tube_removed(moving: bool) -> str:
+    """Undo :func:`tube` (its wall contacts are lost); ``moving``: it had a motion."""
+    tail = "variable tube_z delete\n" if moving else ""
     return f"unfix tube\nregion tube delete\n{tail}"
 
 
@@ -148,7 +154,7 @@ def averages(every: int, plane: bool, plate: bool, disc: bool, file: str | None 
         "c_fdisc" if disc else "v_zero",
         f"c_fgrains[{last}]",
     ]
-    out = f" file {file}" if file else ""
+    out = f' file {file} format " %.15g"' if file else ""
     return (
         f"compute fgrains grains reduce sum {grains}\n"
         f"fix averages all ave/time 1 {every} {every} {' '.join(terms)}{out}\n"

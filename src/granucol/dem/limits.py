@@ -12,6 +12,12 @@ and 60,000 steps of settling added 8 % to a fill of 1,036 grains. Taken as
 its grains: the peak of a tiny ``dem janssen --out`` run is 245 MB, of the reference case's
 3,159 grains 245 MB too).
 
+:func:`cost` estimates the steps and core-hours of a run (``--dry-run``) from the measured
+throughput (:data:`FILL_RATE`, :data:`PUSH_RATE`) and the simulated time of the fill
+(1.5 free-fall times of the highest grain plus :data:`FILL_SETTLE`, as measured) and of the
+push (its stages at their longest and the full travel 0.03 L + 1.5 d at the push speed:
+what an exported job runs; ``dem mobilize`` stops once F_mob is decided).
+
 Refused (exit 2, one line):
 
 - a grain wider than the tube: the largest diameter d (1 + spread) at least 2 R;
@@ -24,6 +30,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+
+import numpy as np
 
 from granucol.errors import InputError
 
@@ -55,6 +63,80 @@ def estimate(case, mode: str = "fill") -> dict:
     particles = grains + bodies
     return {"grains": grains, "particles": particles,
             "memory_bytes": BASE_BYTES + BYTES_PER_PARTICLE * particles}
+
+
+#: particle-steps per second of one core (LAMMPS 22Jul2025 on this machine's cores, with the
+#: Python between blocks): the fill of R = 37.5 mm, L = 40 mm (1,036 grains) runs at 4.0-4.2e6
+#: per CPU second; the push of the 150 mm reference column at PUSH_RATE
+FILL_RATE = 4.1e6
+PUSH_RATE = 3.0e6
+#: s simulated after 1.5 free-fall times until a fill has settled (0.16-0.17 s measured for
+#: 80 and 1,036 grains)
+FILL_SETTLE = 0.17
+#: the packing fraction a fill reaches (0.51-0.56 measured from 6 mm grains in R = 12-37.5 mm)
+PHI_PACKED = 0.55
+#: the real grains of the reference material (alumina, thesis section 4.1), mm
+REAL_DIAMETER = 1.85
+#: the longest stages of a push (s): up with a plate (per load stage), up without, down
+#: (seat + support or bottom removed), and per preload (apply + release)
+STAGE_TIME = {"up_stage": 0.5, "up_rest": 0.2, "down": 0.6, "preload": 1.0}
+
+
+def cost(case, mode: str = "mobilize", stages: int = 8) -> dict:
+    """Grains, particles, steps and core-hours of ``case``'s fill and its test: for
+    "mobilize" the push (the stages at their longest, the push to its full travel), for
+    "janssen" the ``stages`` fill heights (0.05 s to settle and 0.05 s measured each, the
+    column cut from its full height down to 2 d)."""
+    from granucol.dem.engine import GRAVITY
+    from granucol.dem.mobilize_test import default_speed
+    from granucol.dem.packing import (
+        _DENSITY_PER_UNIT_WEIGHT,
+        PHI_GUESS,
+        grains_for,
+        initial_positions,
+    )
+    from granucol.dem.params import parameters, test_top_stress
+
+    p = parameters(case, mode)
+    grains = grains_for(p, case.column.length)
+    x, _ = initial_positions(p, grains, np.random.default_rng(p.seed))
+    fall = math.sqrt(2 * float(x[:, 2].max()) * 1e-3 / GRAVITY)
+    density = p.unit_weight * _DENSITY_PER_UNIT_WEIGHT / PHI_GUESS
+    fill_steps = math.ceil((1.5 * fall + FILL_SETTLE) / p.timestep(density))
+    out = {"diameter": p.diameter, "grains": grains, "particles": grains,
+           "fill_steps": fill_steps, "fill_timestep": p.timestep(density),
+           "push_steps": 0, "fill_core_hours": grains * fill_steps / FILL_RATE / 3600}
+    if mode == "mobilize":
+        particles = estimate(case, mode)["particles"]
+        from granucol.dem.column import Packing
+
+        height = case.column.length
+        packed = density * PHI_GUESS / PHI_PACKED  # the solid density of the packing reached
+        packing = Packing(np.zeros((0, 3)), np.zeros(0), packed, height, PHI_PACKED, p.seed)
+        speed = default_speed(p, packing, 1e-3)
+        h = case.history
+        if case.loading.direction == "down":
+            stages = STAGE_TIME["down"]
+        elif test_top_stress(case) > 0 or h.preload > 0:
+            stages = STAGE_TIME["up_stage"] * (2 if h.preload > 0 else 1)
+        else:
+            stages = STAGE_TIME["up_rest"]
+        stages += STAGE_TIME["preload"] if h.preload > 0 and case.loading.direction == "down" else 0
+        travel = 0.03 * height + 1.5 * p.diameter
+        dt = p.timestep(packed)
+        out.update(particles=particles, push_speed=speed, push_timestep=dt,
+                   push_steps=math.ceil((stages + travel / speed) / dt),
+                   push_core_hours=particles * math.ceil((stages + travel / speed) / dt)
+                   / PUSH_RATE / 3600)
+    if mode == "janssen":
+        dt = p.timestep(density * PHI_GUESS / PHI_PACKED)
+        steps = stages * math.ceil(0.1 / dt)
+        share = 0.5 * (1 + 2 * p.diameter / case.column.length)  # the mean of the cut heights
+        out.update(push_steps=steps, push_timestep=dt,
+                   push_core_hours=grains * share * steps / PUSH_RATE / 3600)
+    out["core_hours"] = out["fill_core_hours"] + out.get("push_core_hours", 0.0)
+    out["steps"] = out["fill_steps"] + out["push_steps"]
+    return out
 
 
 def _available_bytes() -> int | None:
