@@ -188,14 +188,40 @@ def test_push_raises_the_wall_stress_and_F_mob_is_where_the_force_stopped(mobili
     assert payload["wall_radial_stress_rise_mobilized"] > 1.0
     before = payload["wall_stress_profile"]["before"]
     assert before["sigma_r_mean"] > 0 and 2.0 < payload["coordination_number"] < 8.0
-    # F_mob: the largest force up to the end of the first travel with no rise above 2 %
+    # F_mob: the largest force up to the end of the first travel with no rise above 2 %, or,
+    # where the force still rose when the push reached its end, the largest of the record
     u, f = mobilized.displacement, mobilized.piston
     travel, rise = mobilized.travel, mobilized.plateau_rise
-    assert travel == pytest.approx(0.5 * 6.0) and payload["force_plateau"]
+    assert travel == pytest.approx(0.5 * 6.0)
     i = plateau_index(u, f, travel, rise)
-    end = np.searchsorted(u, u[i] + travel * (1 + 1e-12), side="right")
-    assert u[-1] >= u[i] + travel * (1 - 1e-9)
-    assert f[i + 1:end].max() <= (1 + rise) * f[:i + 1].max()
-    assert payload["force"] == pytest.approx(f[:end].max())
+    if payload["force_plateau"]:
+        end = np.searchsorted(u, u[i] + travel * (1 + 1e-12), side="right")
+        assert u[-1] >= u[i] + travel * (1 - 1e-9)
+        assert f[i + 1:end].max() <= (1 + rise) * f[:i + 1].max()
+        assert payload["force"] == pytest.approx(f[:end].max())
+    else:
+        assert i is None and payload["force"] == payload["force_max"]
+        assert u[-1] >= 0.03 * mobilized.packing.height + 1.5 * 6.0  # pushed to the end
     assert payload["force_onset"] <= payload["force"] <= payload["force_max"]
     assert payload["radius"] == 12.0 and payload["length"] == 60.0
+
+
+def test_a_relaxation_stopped_by_lammps_ends_where_a_check_per_block_ends(monkeypatch):
+    """Column.relax runs up to RELAX_CHUNK blocks per call, fix halt stopping the run at the
+    first block end at rest: the fill ends at the same step, grain for grain, as with one
+    block per call (and after a halted run the next runs advance: LAMMPS's timer reset)."""
+    from granucol.dem import column
+
+    p = dem.parameters(small_case(column__length="30 mm"))
+    chunked = fill(p)
+    monkeypatch.setattr(column, "RELAX_CHUNK", 1)
+    single = fill(p)
+    assert chunked.info["steps"] == single.info["steps"]
+    assert np.array_equal(chunked.positions, single.positions)
+    # the settled state: kinetic energy per grain below 1e-4 m g d
+    with column.Column(p, chunked.positions, chunked.diameters, chunked.solid_density) as c:
+        sample = c.relax(max_time=0.05, min_time=0.0)
+        assert c.settled(sample)
+        before = c.session.time
+        c.run_block()
+        assert c.session.time > before

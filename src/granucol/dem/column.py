@@ -20,7 +20,8 @@ for the walls with the wall friction; ``gran/hooke/history`` is avoided
 
 Forces are read per wall from the ``contacts`` per-atom arrays of the
 wall fixes and from ``fix store/force`` on the plate, averaged over each
-output interval with ``fix ave/time`` (read from memory, never a file).
+output interval with ``fix ave/time`` (sampled every ``deck.AVERAGE_SAMPLE``
+steps; read from memory, never a file).
 
 MPI: on N ranks (``mpiexec -n N``, :mod:`granucol.dem.ranks`) the box is cut into N
 slabs along the axis, balanced by atom count; every rank runs the same commands. What a
@@ -36,7 +37,8 @@ calls change the sliding contacts' tangential history and so the run: a 30 mm fi
 the 12 mm tube measured that way every block settled to phi = 0.507 instead of 0.520); a
 relaxation runs up to
 :data:`RELAX_CHUNK` blocks per call, stopped by LAMMPS (``fix halt``) at the end of the
-first block whose grains are at rest. ``skin`` (a fraction of the largest grain diameter)
+first block whose grains are at rest (before its ``min_time``, blocks up to it in one
+call). ``skin`` (a fraction of the largest grain diameter)
 sets the neighbour skin: 0.2 for a fill, whose grains fall; the quasi-static tests take
 :data:`QUASI_STATIC_SKIN`, with which the neighbour lists are rebuilt as rarely and hold
 fewer pairs.
@@ -386,24 +388,31 @@ class Column:
             elapsed = self.session.time - start
             if elapsed >= max_time or (elapsed >= min_time and self.settled(sample, tolerance)):
                 return sample
-            if elapsed < min_time:
-                sample = self.run_block()
+            if elapsed < min_time:  # not yet allowed to stop: blocks up to min_time
+                left = max(1, math.ceil((min_time - elapsed) / block - 1e-9))
+                sample = self._run_blocks(min(RELAX_CHUNK, left))
                 continue
             left = max(1, math.ceil((max_time - elapsed) / block - 1e-9))
             sample = self._run_until_settled(min(RELAX_CHUNK, left), tolerance)
+
+    def _run_blocks(self, blocks: int) -> Sample:
+        """``blocks`` blocks in one run; the sample of the last."""
+        steps = blocks * self.output_every
+        self.session.lmp.command(f"run {steps} post no" if self._dirty
+                                 else f"run {steps} pre no post no")
+        self._dirty = False
+        return self.sample()
 
     def _run_until_settled(self, blocks: int, tolerance: float) -> Sample:
         """Up to ``blocks`` blocks, halted by LAMMPS at the first block end with the kinetic
         energy below ``tolerance`` m g d per grain (in all: ``tolerance`` x weight x d)."""
         threshold = tolerance * self.weight * self.p.diameter * MM  # J
         self.session(f"variable settle_below equal {threshold:.10g}")
-        steps = blocks * self.output_every
-        self.session.lmp.command(f"run {steps} post no" if self._dirty
-                                 else f"run {steps} pre no post no")
-        self._dirty = False
-        # a halted run leaves LAMMPS's timer timed out: every later run would stop at once
-        self.session("variable settle_below equal -1\ntimer timeout off")
-        return self.sample()
+        try:
+            return self._run_blocks(blocks)
+        finally:
+            # a halted run leaves LAMMPS's timer timed out: every later run would stop at once
+            self.session("variable settle_below equal -1\ntimer timeout off")
 
     def close(self) -> None:
         self.session.close()

@@ -22,6 +22,9 @@ from granucol.dem.params import DemParameters
 
 #: steps between load balancing of the slabs along z (several ranks only)
 BALANCE_EVERY = 1000
+#: steps between the samples of the averaged forces: every step's reductions cost 10 % of a
+#: push (4.23e6 against 3.84e6 particle-steps/s, 773 grains), every fifth's nothing measurable
+AVERAGE_SAMPLE = 5
 
 
 def hooke(p: DemParameters, mu: float) -> str:
@@ -140,11 +143,22 @@ compute overlap all reduce max v_overlap
     return text
 
 
-def averages(every: int, plane: bool, plate: bool, disc: bool, file: str | None = None) -> str:
+def averages(
+    every: int,
+    plane: bool,
+    plate: bool,
+    disc: bool,
+    file: str | None = None,
+    sample: int | None = None,
+) -> str:
     """``fix averages``: the forces on the grains of the tube, the bottom plane, the plate
     and the disc (``v_zero`` for what is not there) and the sum of all forces on them,
-    averaged over each output interval of ``every`` steps. The grains' forces are one
-    reduction per step (``compute fgrains``: one sum over the ranks for the three)."""
+    averaged over each output interval of ``every`` steps, sampled every ``sample`` steps
+    (default :data:`AVERAGE_SAMPLE`; a divisor of ``every``). The grains' forces are one
+    reduction per sample (``compute fgrains``: one sum over the ranks for the three)."""
+    sample = max(1, min(AVERAGE_SAMPLE if sample is None else sample, every))
+    while every % sample:
+        sample -= 1
     grains = "f_tube[4] f_bottom[4] fz" if plane else "f_tube[4] fz"
     last = 3 if plane else 2
     terms = [
@@ -157,7 +171,7 @@ def averages(every: int, plane: bool, plate: bool, disc: bool, file: str | None 
     out = f' file {file} format " %.15g"' if file else ""
     return (
         f"compute fgrains grains reduce sum {grains}\n"
-        f"fix averages all ave/time 1 {every} {every} {' '.join(terms)}{out}\n"
+        f"fix averages all ave/time {sample} {every // sample} {every} {' '.join(terms)}{out}\n"
     )
 
 
