@@ -37,11 +37,9 @@ calls change the sliding contacts' tangential history and so the run: a 30 mm fi
 the 12 mm tube measured that way every block settled to phi = 0.507 instead of 0.520); a
 relaxation runs up to
 :data:`RELAX_CHUNK` blocks per call, stopped by LAMMPS (``fix halt``) at the end of the
-first block whose grains are at rest (before its ``min_time``, blocks up to it in one
-call). ``skin`` (a fraction of the largest grain diameter)
-sets the neighbour skin: 0.2 for a fill, whose grains fall; the quasi-static tests take
-:data:`QUASI_STATIC_SKIN`, with which the neighbour lists are rebuilt as rarely and hold
-fewer pairs.
+first block whose grains are at rest (before its ``min_time``, blocks up to it). ``skin``
+(of the largest grain diameter) sets the neighbour skin: 0.2 for a fill, whose grains
+fall, :data:`QUASI_STATIC_SKIN` for the pushes (lists as rarely rebuilt, fewer pairs).
 """
 
 from __future__ import annotations
