@@ -292,6 +292,18 @@ def _dem_stiffness(value: Any) -> Any:
     return number
 
 
+def _particle_friction(value: Any) -> Any:
+    if isinstance(value, str) and value.strip().lower() == "calibrated":
+        return "calibrated"
+    try:
+        number = to_internal(value, "dimensionless")
+    except InputError as exc:
+        raise ValueError(f"{exc.message} (or \"calibrated\")") from None
+    if not 0 <= number <= MAX_MAGNITUDE:
+        raise ValueError(f"must be >= 0, got {number:g}")
+    return number
+
+
 class Dem(_Section):
     """Discrete element cross-check (granucol.dem): grains, contacts and the random packing.
 
@@ -303,7 +315,11 @@ class Dem(_Section):
 
     diameter: PositiveLength = 6.0
     spread: Annotated[Number, Field(ge=0, lt=0.5)] = 0.1
-    particle_friction: NonNegativeNumber = 0.5
+    # a number, or "calibrated": the particle friction whose DEM triaxial test gives
+    # material.phi, from the stored calibration (granucol.dem.triaxial_calibration)
+    particle_friction: Annotated[
+        Literal["calibrated"] | float, BeforeValidator(_particle_friction)
+    ] = 0.5
     restitution: Annotated[Number, Field(gt=0, le=1)] = 0.3
     stiffness: Annotated[Literal["auto"] | float, BeforeValidator(_dem_stiffness)] = "auto"
     target_overlap: Annotated[

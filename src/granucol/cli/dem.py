@@ -22,6 +22,7 @@ from granucol.cli.common import (
     quantity_option,
     resolve_case,
 )
+from granucol.cli.dem_cost import DryRunOption, dry_run
 from granucol.cli.dem_results import (
     Bar,
     janssen_dataset,
@@ -30,7 +31,7 @@ from granucol.cli.dem_results import (
     render_mobilize,
     resumed_note,
 )
-from granucol.cli.dem_cost import DryRunOption, dry_run
+from granucol.cli.dem_triaxial import register as register_triaxial
 from granucol.errors import InputError
 
 dem_app = command_group("dem", "Discrete element cross-check on LAMMPS: the column as grains.")
@@ -365,3 +366,6 @@ def _mobilize_scatter(runner, run, n: int, payload: dict, reduction, threads, sp
         return result.to_dict()
 
     return _scatter(run, n, payload, one, mobilize_summary, MOBILIZE_KEYS, store)
+
+
+register_triaxial(dem_app)

@@ -110,6 +110,18 @@ def _k(case) -> float:
     return case_k(case)
 
 
+def particle_friction(case) -> float:
+    """``dem.particle_friction``, or ("calibrated") the particle friction whose DEM triaxial
+    test gives the case's ``material.phi`` (granucol.dem.triaxial_stored; exit 2 where
+    no stored calibration holds for the case)."""
+    value = case.dem.particle_friction
+    if value == "calibrated":
+        from granucol.dem.triaxial_stored import stored_friction
+
+        return stored_friction(case)
+    return float(value)
+
+
 def parameters(case, mode: str = "janssen") -> DemParameters:
     """DEM parameters of ``case`` for a test ``mode`` ("fill", "janssen", "mobilize")."""
     gamma, source = unit_weight_used(case)
@@ -125,7 +137,8 @@ def parameters(case, mode: str = "janssen") -> DemParameters:
         rule = "case"
     return DemParameters(
         radius=case.column.radius, length=case.column.length, diameter=dem.diameter,
-        spread=dem.spread, particle_friction=dem.particle_friction, wall_friction=case.wall.mu,
+        spread=dem.spread, particle_friction=particle_friction(case),
+        wall_friction=case.wall.mu,
         restitution=dem.restitution, stiffness=stiffness, stiffness_rule=rule,
         expected_stress=sigma, unit_weight=gamma, unit_weight_source=source, seed=dem.seed,
         K=_k(case),
