@@ -5,7 +5,8 @@ A periodic cube of ``grains`` grains (the column's diameters, spread and contact
 
 1. compressed isotropically from a random gas: each box length is servo-controlled until the
    three normal stresses equal the confining stress p0 within ``ISO_TOLERANCE`` and the
-   grains are at rest (the kinetic energy below 1e-4 of the mean stress times the volume);
+   grains are at rest (the kinetic energy below 1e-4 of the mean stress times the volume)
+   for three blocks; the isotropic state is measured one block later with the box held;
 2. compressed axially (z) at a constant true strain rate, the inertial number
    I = (d eps_a / dt) d sqrt(rho_s / p0) (quasi-static: I <= 1e-3), while the lateral box
    lengths keep sigma_xx = sigma_yy = p0 (a proportional-integral servo per axis).
