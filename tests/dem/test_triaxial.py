@@ -9,13 +9,16 @@ target. A default-size run is marked slow.
 
 from __future__ import annotations
 
+import json
 import math
+import sys
 
 import numpy as np
 import pytest
 
 from granucol.cases import load_case
 from granucol.cli import run
+from granucol.dem import engine
 from granucol.dem import triaxial_calibration as cal
 from granucol.dem import triaxial_stored as stored
 from granucol.dem.triaxial_cell import random_gas
@@ -215,7 +218,26 @@ def test_bad_input_exits_2_naming_the_field(capsys, args, field):
     assert len(err) == 1 and field in err[0]
 
 
+def test_missing_lammps_exits_2_with_install_line(monkeypatch, capsys, tmp_path):
+    monkeypatch.setattr(engine, "_lammps_module", None)
+    monkeypatch.setitem(sys.modules, "lammps", None)  # import lammps -> ImportError
+    assert run(["dem", "triaxial", "--json", "--out", str(tmp_path / "out")]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "pip install 'granucol[dem]'" in captured.err
+    assert not (tmp_path / "out").exists()
+
+
 # --------------------------------------------------------------------- LAMMPS runs
+def test_cli_json_and_out(lammps_available, capsys, tmp_path):
+    args = ["dem", "triaxial", "--grains", "60", "--max-strain", "0.02", "--json"]
+    assert run([*args, "--out", str(tmp_path)]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload == json.loads((tmp_path / "dem-triaxial.json").read_text())
+    assert payload["grains"] == 60 and payload["particle_friction"] == 0.5
+    assert payload["curve"]["axial_strain"][-1] >= 0.02
+    assert payload["phi_peak"] == max(payload["curve"]["phi"])
+
+
 def test_isotropic_state_holds_the_confining_stress(lammps_available):
     result = triaxial_case(CASE, SMALL)
     iso = result.isotropic

@@ -113,8 +113,8 @@ def triaxial_command(
     settings = _settings(grains, confining, inertial, max_strain, preparation)
     if not 0.01 <= tolerance <= 5:
         raise InputError(f"must lie in [0.01, 5] deg, got {tolerance:g}", field="--tolerance")
+    load_lammps()  # exit 2 with the install line before --out is touched
     outputs = Outputs(out)
-    load_lammps()
     with progress(disable=as_json) as bar:
         on_block = _Bar(bar, "DEM triaxial")
         if calibrate:
