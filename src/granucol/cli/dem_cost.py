@@ -63,12 +63,13 @@ def dry_run(case, mode: str, ranks: int, as_json: bool, stages: int = 8) -> None
             (f"'{case.name}', d = {ours['diameter']:g} mm", ours),
             (f"the real grains, d = {real['diameter']:g} mm", real),
         ):
+            hours = {ranks: c["core_hours"] / ranks, 64: c["core_hours"] / 64}
+            on = ", ".join(f"{h:.3g} h on {n} rank{'s' if n > 1 else ''}" for n, h in hours.items())
             con.print(
                 f"{label}: {c['grains']:,} grains ({c['particles']:,} particles), fill "
                 f"{c['fill_steps']:,} steps, {test} {c['push_steps']:,} steps; "
-                f"{c['core_hours']:.3g} core-hours ({c['core_hours'] / ranks:.3g} h on "
-                f"{ranks} rank{'s' if ranks > 1 else ''}, "
-                f"{c['core_hours'] / 64:.3g} h on 64), memory {c['memory_bytes'] / 2**30:.3g} GiB"
+                f"{c['core_hours']:.3g} core-hours ({on}), memory "
+                f"{c['memory_bytes'] / 2**30:.3g} GiB"
             )
         bound = "; the push at most (its stages at their longest, its full travel)"
         con.print(

@@ -14,9 +14,10 @@ its grains: the peak of a tiny ``dem janssen --out`` run is 245 MB, of the refer
 
 :func:`cost` estimates the steps and core-hours of a run (``--dry-run``) from the measured
 throughput (:data:`FILL_RATE`, :data:`PUSH_RATE`) and the simulated time of the fill
-(1.5 free-fall times of the highest grain plus :data:`FILL_SETTLE`, as measured) and of the
-push (its stages at their longest and the full travel 0.03 L + 1.5 d at the push speed:
-what an exported job runs; ``dem mobilize`` stops once F_mob is decided).
+(1.5 free-fall times of the highest grain, :data:`FILL_SETTLE` at least, plus
+:data:`FILL_AGAIN`, as measured) and of the push (its stages at their longest and the full
+travel 0.03 L + 1.5 d at the push speed: an upper bound, since ``dem mobilize`` and an
+exported job stop once the force has stopped rising).
 
 Refused (exit 2, one line):
 
@@ -70,9 +71,11 @@ def estimate(case, mode: str = "fill") -> dict:
 #: per CPU second; the push of the 150 mm reference column at PUSH_RATE
 FILL_RATE = 4.1e6
 PUSH_RATE = 3.0e6
-#: s simulated after 1.5 free-fall times until a fill has settled (0.16-0.17 s measured for
-#: 80 and 1,036 grains)
-FILL_SETTLE = 0.17
+#: s simulated by a fill: its first stage lasts 1.5 free-fall times of the highest poured
+#: grain or until it has settled, FILL_SETTLE at least, its second FILL_AGAIN (measured: 80 and
+#: 1,036 grains 0.38-0.39 s, the 150 mm reference column, 3,885 poured, 0.474 s: 1.5 x 0.283 s
+#: + 0.05 s)
+FILL_SETTLE, FILL_AGAIN = 0.33, 0.05
 #: the packing fraction a fill reaches (0.51-0.56 measured from 6 mm grains in R = 12-37.5 mm)
 PHI_PACKED = 0.55
 #: the real grains of the reference material (alumina, thesis section 4.1), mm
@@ -102,7 +105,7 @@ def cost(case, mode: str = "mobilize", stages: int = 8) -> dict:
     x, _ = initial_positions(p, grains, np.random.default_rng(p.seed))
     fall = math.sqrt(2 * float(x[:, 2].max()) * 1e-3 / GRAVITY)
     density = p.unit_weight * _DENSITY_PER_UNIT_WEIGHT / PHI_GUESS
-    fill_steps = math.ceil((1.5 * fall + FILL_SETTLE) / p.timestep(density))
+    fill_steps = math.ceil((max(1.5 * fall, FILL_SETTLE) + FILL_AGAIN) / p.timestep(density))
     out = {"diameter": p.diameter, "grains": grains, "particles": grains,
            "fill_steps": fill_steps, "fill_timestep": p.timestep(density),
            "push_steps": 0, "fill_core_hours": grains * fill_steps / FILL_RATE / 3600}
