@@ -105,6 +105,8 @@ def test_exported_fill_gives_the_packing_of_the_seed(tmp_path):
     assert np.all(rho + diameters / 2 <= p.radius * 1.01) and np.all(positions[:, 2] > 0)
 
 
+@pytest.mark.slow  # two ranks against one: a comparison within the stick-slip band of one packing,
+# whose trajectories part at round-off (minutes on a loaded 2-core machine)
 @pytest.mark.usefixtures("lammps_available")
 def test_exported_push_on_two_ranks_gives_the_force_of_dem_mobilize(tmp_path, capsys):
     """The same packing pushed by dem mobilize (one rank, granucol) and by the exported

@@ -52,6 +52,8 @@ def test_same_seed_same_packing_on_two_ranks(one_rank, two_ranks):
     assert split.info["max_overlap"] < 0.01
 
 
+@pytest.mark.slow  # two ranks against one: a comparison within the stick-slip band of one packing,
+# whose trajectories part at round-off (minutes on a loaded 2-core machine)
 def test_push_on_two_ranks_agrees_with_one_rank(one_rank):
     """The same packing pushed up on one and on two ranks: the same weight and grains (the
     global sums), the force balance of both ranks' atoms, F_mob within the stick-slip band."""
