@@ -76,9 +76,9 @@ def mpiexec() -> str:
 
 
 def call(ranks: int, target: str, *args: Any, on_block=None, **kwargs: Any) -> tuple[Any, dict]:
-    """``granucol.dem.<target>(*args, **kwargs)`` on ``ranks`` MPI ranks: its result and
-    what the ranks collected beside it (``snapshots``). ``on_block(sample)`` is called
-    here for every block rank 0 reports."""
+    """``granucol.dem.<target>(*args, **kwargs)`` (or ``module:function``) on ``ranks`` MPI
+    ranks: its result and what the ranks collected beside it (``snapshots``).
+    ``on_block(sample)`` is called here for every block rank 0 reports."""
     with tempfile.TemporaryDirectory(prefix="granucol-ranks-") as tmp:
         folder = Path(tmp)
         (folder / "request.pkl").write_bytes(
@@ -226,10 +226,16 @@ def _report(sample) -> None:
     print(PREFIX + json.dumps(dataclasses.asdict(sample)), flush=True)
 
 
+def _function(target: str):
+    """``name`` of granucol.dem, or ``module:name``."""
+    import importlib
+
+    module, _, name = target.rpartition(":")
+    return getattr(importlib.import_module(module or "granucol.dem"), name)
+
+
 def worker(folder: Path) -> int:
     """One rank: the requested function, its result stored by rank 0."""
-    import granucol.dem
-
     request = pickle.loads((folder / "request.pkl").read_bytes())
     rank = _rank()
     kwargs = dict(request["kwargs"])
@@ -237,7 +243,7 @@ def worker(folder: Path) -> int:
     if kwargs.pop("snapshot", False):
         kwargs["snapshot"] = lambda i, x, d: snapshots.append((i, x, d))
     try:
-        function = getattr(granucol.dem, request["target"])
+        function = _function(request["target"])
         result = function(*request["args"], on_block=_report if rank == 0 else None, **kwargs)
         outcome: dict = {"result": result, "extra": {"snapshots": snapshots}}
     except InputError as exc:
