@@ -10,8 +10,9 @@ over each output interval (``fix ave/chunk``, sampled every ``PROFILE_EVERY`` st
 - the axial stress sigma_z(z) of the section (compression positive): the grains' contact
   virial (``compute stress/atom``, pair part: half of each contact to each grain) summed
   over the slice and divided by its volume pi R^2 dz, as Landry et al. (2003) average the
-  particle stresses in slices of their packings. A wall contact adds nothing to it (its
-  branch vector from the grain's centre to the wall is horizontal), gravity neither;
+  particle stresses in slices of their packings. A tube contact adds nothing to it (its
+  branch vector from the grain's centre to the wall is horizontal), gravity neither; the
+  contacts with the bottom plane are not in it (fix forces), so the lowest slice falls short;
 - the grains whose centres lie in the slice, their mass and solid volume (a packing
   fraction by centres, coarser than the exact slab cut of
   :func:`granucol.dem.packing.packing_fraction`).
