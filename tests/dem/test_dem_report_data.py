@@ -59,10 +59,10 @@ def test_figure_has_the_three_panels(data):
     assert len(fig.axes[2].lines) == len(data["mobilization"])
 
 
-def test_a_point_below_its_own_stick_slip_band_is_drawn_as_it_is_and_explained(data):
-    """F_mob is the force at the onset, the band 5-95 % of the force after it: the onset is
-    accepted at 90 % of the median after it, so F_mob >= 0.9 x the band's low end, and may
-    lie below the band (the stored L = 27 mm run: 0.224 N against 0.229-0.261 N)."""
+def test_F_mob_above_its_stick_slip_band_is_drawn_as_it_is_and_explained(data):
+    """F_mob is the largest force up to where the force stopped rising, the band 5-95 % of
+    the force after the onset: F_mob lies at or above the band's top, the onset force (90 %
+    of the median after it at least) above 0.9 x its low end."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -70,17 +70,17 @@ def test_a_point_below_its_own_stick_slip_band_is_drawn_as_it_is_and_explained(d
     from granucol.report.sections.dem import _band_note
 
     runs = sorted(data["mobilization"], key=lambda r: r["height"])
-    below = [r for r in runs if r["force"] < r["stick_slip_band"][0]]
-    assert [round(r["height"]) for r in below] == [27]
     for r in runs:
         low, high = r["stick_slip_band"]
-        assert 0.9 * low <= r["force"] <= high
-        after = np.array(r["curve"]["force"])[np.argmin(np.abs(
-            np.array(r["curve"]["force"]) - r["force"])):]
+        assert r["force"] >= high and r["force_plateau"]
+        assert r["force"] == max(r["curve"]["force"])  # pushed only to where it stopped
+        assert 0.9 * low <= r["force_onset"] <= r["force"]
+        force = np.array(r["curve"]["force"])
+        after = force[np.argmin(np.abs(force - r["force_onset"])):]
         assert np.percentile(after, [5, 95]) == pytest.approx([low, high], rel=1e-9)
     note = _band_note(runs)
-    assert "L = 27 mm (F_mob 0.224 N below its band 0.229-0.261 N)" in note
-    assert "onset" in note and "90 %" in note
+    assert "stopped rising" in note and "at or above the band's top" in note
+    assert "within its band" not in note
     fig = force_vs_length(runs, data["janssen_law"], {})
     ax = fig.axes[0]
     (bars,) = [c for c in ax.collections if len(c.get_segments()) == len(runs)]

@@ -78,7 +78,9 @@ def generate(case, lengths: Sequence[float] = STORED_LENGTHS, *,
         runs.append({k: pl[k] for k in ("particles", "force", "sigma_load", "height", "weight",
                                         "force_max", "stick_slip_band", "inertial_number",
                                         "max_overlap", "static_balance_error", "held",
-                                        "sliding", "speed")}
+                                        "sliding", "speed", "force_onset", "force_plateau",
+                                        "mobilized_displacement",
+                                        "wall_radial_stress_rise")}
                     | {"length": float(length), "curve": {
                         "displacement": pl["curve"]["displacement"],
                         "force": pl["curve"]["force"]}})
@@ -110,7 +112,8 @@ def generate(case, lengths: Sequence[float] = STORED_LENGTHS, *,
             "apparent_mass": jp["curve"]["apparent_mass"],
             "apparent_mass_fit": (np.array(jp["curve"]["mass"]) * _ratio(
                 heights, test.decay_rate)).tolist(),
-            "max_overlap": jp["max_overlap"]},
+            "max_overlap": jp["max_overlap"], "K": jp["K"],
+            "wall_friction": jp["wall_friction"], "mu_K_wall": jp["mu_K_wall"]},
         "units": {"force": "N", "sigma_load": "MPa", "length": "mm", "height": "mm",
                   "displacement": "mm", "mass": "g", "radius": "mm", "diameter": "mm",
                   "unit_weight_used": "N/mm^3", "top_stress": "MPa", "speed": "mm/s"},

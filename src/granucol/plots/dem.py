@@ -12,8 +12,8 @@ from granucol.plots import figure
 
 
 def force_vs_length(runs: list[dict], law: dict, fem: dict[str, tuple[list, list]]):
-    """F_mob against the column length: DEM (F_mob at the onset of sliding as dots, the
-    stick-slip band after the onset as a bar of its own, which need not contain the dot), the
+    """F_mob against the column length: DEM (F_mob, where the force stopped rising, as dots,
+    the stick-slip band after the onset as a bar of its own, which need not contain it), the
     Janssen law with weight for mu K assumed and fitted by the DEM Janssen test, and FEM
     points.
 
@@ -29,12 +29,11 @@ def force_vs_length(runs: list[dict], law: dict, fem: dict[str, tuple[list, list
     forces = np.array([r["force"] for r in runs], float)
     band = np.array([r["stick_slip_band"] for r in runs], float).reshape(-1, 2).T
     # the band drawn as it is (5-95 % of the force after the onset), not as error bars of the
-    # dot: F_mob, the force at the onset, may lie below it (the onset is accepted at 90 % of
-    # the median force after it)
+    # dot: F_mob, the largest force up to where it stopped rising, lies at or above its top
     ax.errorbar(heights, band.mean(axis=0), yerr=(band[1] - band[0]) / 2, fmt="none",
                 ecolor="C3", elinewidth=4, alpha=0.35, capsize=0,
                 label="DEM stick-slip band (5-95 % of the force after the onset)")
-    ax.plot(heights, forces, "o", color="C3", label="DEM F_mob (force at the onset of sliding)")
+    ax.plot(heights, forces, "o", color="C3", label="DEM F_mob (where the force stopped rising)")
     for i, (label, (lengths, values)) in enumerate(fem.items()):
         ax.plot(lengths, values, "s:", color=f"C{i}", mfc="none", label=label)
     ax.set_yscale("log")
@@ -79,7 +78,7 @@ def force_displacement(runs: list[dict], direction: str):
         ax.plot(r["curve"]["displacement"], r["curve"]["force"], color=f"C{i}", lw=1,
                 label=f"L = {r['height']:.0f} mm ({r['particles']} grains)")
         ax.axhline(r["force"], color=f"C{i}", ls="--", lw=0.7)
-    ax.plot([], [], "k--", lw=0.7, label="F_mob (onset of continuous sliding)")
+    ax.plot([], [], "k--", lw=0.7, label="F_mob (where the force stopped rising)")
     ax.set_xlabel(f"piston displacement [mm] (push {direction})")
     ax.set_ylabel("piston force [N]")
     ax.set_title("DEM force-displacement")

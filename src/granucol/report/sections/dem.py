@@ -79,22 +79,21 @@ def _ratios(values) -> str:
 
 
 def _band_note(runs: list[dict]) -> str:
-    """What the stick-slip band is, and the DEM points that lie outside their own band."""
-    outside = []
+    """What the stick-slip band is beside F_mob, and the DEM points inside their own band."""
+    inside = []
     for r in runs:
         low, high = r["stick_slip_band"]
         force = r["force"]
-        if math.isfinite(low) and math.isfinite(high) and not low <= force <= high:
-            side = "below" if force < low else "above"
-            outside.append(f"L = {r['height']:.0f} mm (F_mob {force:.3g} N {side} its band "
-                           f"{low:.3g}-{high:.3g} N)")
-    note = (" F_mob of the grains is the piston force at the onset of continuous sliding; the "
-            "stick-slip band is the 5-95 % range of the force after the onset, a different "
-            "quantity: the onset is accepted at a force of at least 90 % of the median force "
-            "after it, so a column whose onset falls on a low point of the stick-slip has its "
-            "F_mob below its band.")
-    if outside:
-        note += " Here: " + "; ".join(outside) + "."
+        if math.isfinite(low) and math.isfinite(high) and force < high:
+            inside.append(f"L = {r['height']:.0f} mm (F_mob {force:.3g} N within its band "
+                          f"{low:.3g}-{high:.3g} N)")
+    note = (" F_mob of the grains is the largest piston force up to where the force stopped "
+            "rising (no rise above 2 % over the next 0.5 d of push); the stick-slip band is "
+            "the 5-95 % range of the force after the onset of continuous sliding, a different "
+            "quantity: F_mob, the largest output average, lies at or above the band's top, "
+            "the force at the onset within it or below.")
+    if inside:
+        note += " Here F_mob lies within the band at " + "; ".join(inside) + "."
     return note
 
 
@@ -160,10 +159,9 @@ def dem_section(case: Case, quick: bool = False, full: bool = False) -> Section:
     sec.tables.append(("F_mob against L: DEM, Janssen with weight, FEM", header, body))
     fem_lines = {f"FEM ({m}, this run)": (heights, fem[m]) for m in models}
     sec.figures += [
-        ("F_mob against L: DEM (dots: F_mob, the force at the onset of continuous sliding; "
-         "bars: the stick-slip band, 5-95 % of the force after the onset, which lies above "
-         "the dot where the onset fell on a low point of the stick-slip), Janssen with weight "
-         "(mu K assumed and fitted), FEM",
+        ("F_mob against L: DEM (dots: F_mob, the largest force up to where it stopped "
+         "rising; bars: the stick-slip band, 5-95 % of the force after the onset of sliding, "
+         "below the dot), Janssen with weight (mu K assumed and fitted), FEM",
          dplots.force_vs_length(runs, law, fem_lines)),
         ("Janssen saturation curve of the grains",
          dplots.janssen_saturation(data["janssen_test"])),
