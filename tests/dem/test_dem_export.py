@@ -111,7 +111,7 @@ def test_exported_fill_gives_the_packing_of_the_seed(tmp_path):
 def test_exported_push_on_two_ranks_gives_the_force_of_dem_mobilize(tmp_path, capsys):
     """The same packing pushed by dem mobilize (one rank, granucol) and by the exported
     deck on two ranks (lmp alone), read back by dem collect: F_mob within the stick-slip
-    band, the force balance over both ranks' grains, the same weight and grains."""
+    band's width, the force balance over both ranks' grains, the same weight and grains."""
     case = small_case(**CASE)
     _, packing = dem.fill_case(case, "mobilize")
     live = dem.mobilize_case(case, speed=SPEED, packing=packing)
@@ -128,8 +128,12 @@ def test_exported_push_on_two_ranks_gives_the_force_of_dem_mobilize(tmp_path, ca
     assert engine < 1e-5
     static = np.median(np.abs(deck.static_residual()) / deck.piston)
     assert static < 0.05  # piston = wall friction + weight, to the grains' inertia
+    # F_mob is the largest force up to where the force stopped rising (the top of the
+    # stick-slip band): the two agree to within the band's width, the onsets within the bands
     lo, hi = live.band
-    assert lo <= deck.force <= hi
+    lo2, hi2 = deck.band
+    assert abs(deck.force - live.force) <= max(hi - lo, hi2 - lo2)
+    assert lo <= deck.force_onset <= hi and lo2 <= live.force_onset <= hi2
     assert deck.max_overlap < 0.01
     # the command: the same JSON keys as dem mobilize, written to the folder
     assert run(["dem", "collect", str(tmp_path), "--json"]) == 0

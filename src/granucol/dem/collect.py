@@ -64,7 +64,7 @@ def _table(path: Path) -> np.ndarray:
 def read_stages(path: Path) -> dict:
     """stages.txt: the stages (name, top force, the five averaged forces, the bottom
     grains' height, the time), the push's start, the last step and whether it held."""
-    out: dict = {"stages": [], "push": None, "done": None, "held": True}
+    out: dict = {"stages": [], "push": None, "done": None, "held": True, "contacts": 0.0}
     for line in path.read_text().splitlines():
         parts = line.split()
         if not parts or parts[0].startswith("#"):
@@ -77,6 +77,8 @@ def read_stages(path: Path) -> dict:
             out["done"] = int(parts[1])
         elif parts[0] == "held":
             out["held"] = False
+        elif parts[0] == "contacts":
+            out["contacts"] = float(parts[1])
     return out
 
 
@@ -197,6 +199,8 @@ def result(folder: Path):
         raise InputError(f"{folder}/stages.txt: the push did not finish", field="folder")
     t0, ztop0, zbottom0, zplate0, momentum0, speed_si, dt = record["push"]
     samples = _samples(folder, p, push["plate"], momentum0, dt, manifest["output_every"])
+    last = samples[-1]  # the contacts' overlap, read once at the end (export.contact_overlap)
+    last.max_overlap = max(last.max_overlap, record["contacts"] / (p.diameter * MM))
     speed = speed_si / MM
     u = np.array([speed * (s.time - t0) for s in samples])
     if down:

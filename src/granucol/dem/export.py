@@ -31,6 +31,7 @@ import numpy as np
 
 from granucol.dem import deck
 from granucol.dem.bodies import DISC, PLATE, hex_disc
+from granucol.dem.column import QUASI_STATIC_SKIN
 from granucol.dem.engine import GRAVITY, MM, write_data_file
 from granucol.dem.params import DemParameters
 
@@ -65,15 +66,14 @@ def stage(name: str, top_force: str) -> str:
 
 
 def probes(p: DemParameters, plane: bool) -> str:
-    """What push-state.txt records at every output, reduced over all ranks."""
-    kn = p.stiffness * 1e3
+    """What push-state.txt records at every output, reduced over all ranks; the overlap
+    there is the walls' (the contacts' by :func:`contact_overlap`, at the end)."""
     plane_gap = (
         "variable plane_gap atom radius-z\ncompute plane_overlap grains reduce max v_plane_gap\n"
         if plane
         else ""
     )
-    pair = f"c_pair_max/{kn:.10g}"
-    worst = f"ternary({pair}>c_tube_overlap,{pair},c_tube_overlap)"
+    worst = "c_tube_overlap"
     if plane:
         worst = f"ternary({worst}>c_plane_overlap,{worst},c_plane_overlap)"
     return f"""compute ke grains ke
@@ -81,8 +81,6 @@ variable momentum equal vcm(grains,z)*mass(grains)
 compute zplate plate reduce ave z
 compute ztop top reduce ave z
 compute zbottom bottom reduce ave z
-compute pairs all pair/local force
-compute pair_max all reduce max c_pairs inputs local
 variable tube_gap atom sqrt(x*x+y*y)+radius-{p.radius * MM:.10g}
 compute tube_overlap grains reduce max v_tube_gap
 {plane_gap}variable overlap equal {worst}
@@ -90,6 +88,19 @@ variable weight equal mass(grains)*{GRAVITY}
 thermo_style custom step time c_ke c_ztop c_zbottom c_zplate
 thermo 0
 """
+
+
+def contact_overlap(p: DemParameters) -> str:
+    """The largest contact overlap at the end of the push, as its normal force over kn:
+    ``compute pair/local force`` calls the pair style's ``single()``, which changes a sliding
+    contact's tangential history (a fill read so at every block settles looser: phi 0.507
+    against 0.520), so it is read once, after the last output."""
+    return (
+        "compute pairs all pair/local force\ncompute pair_max all reduce max c_pairs "
+        "inputs local\nthermo_style custom step c_pair_max\nrun 0 post no\n"
+        f'print "contacts $(c_pair_max/{p.stiffness * 1e3:.10g}:%.15g)" append stages.txt '
+        "screen no\n"
+    )
 
 
 def _data_box(p: DemParameters, z: np.ndarray, bottom: float, top: float) -> tuple:
@@ -283,6 +294,7 @@ change_box all z final $(({low})*{MM}) $(bound(all,zmax)+{6 * d:.10g}) units box
     mass = f"v_density*PI/6*{p.d_min * MM:.10g}^3"  # DemParameters.timestep
     text += f"variable timestep_s equal $(PI*sqrt(0.5*{mass}/{p.stiffness * 1e3:.10g})/25:%.8g)\n"
     text += deck.contacts(p, "${timestep_s}") + deck.balance(2)
+    text += f"neighbor {QUASI_STATIC_SKIN * p.d_max * MM:.8g} bin\n"  # as the live push
     text += (deck.plane(p) if not push["disc"] else "") + deck.tube(p)
     pairs = ([f"{PLATE} {PLATE}"] if push["plate"] else []) + (
         [f"{DISC} {DISC}", f"{PLATE} {DISC}"] if push["disc"] else []
@@ -360,7 +372,7 @@ def _record(p: DemParameters, plane: bool, plate: bool, disc: bool, push: dict) 
         f"variable ref_f equal $({piston})\nvariable ref_u equal $(v_push_u)\n"
         f"variable ref_s equal $({slip})\n"
         "include push.loop\n"
-        'print "done $(step)" append stages.txt screen no\n'
+        'print "done $(step)" append stages.txt screen no\n' + contact_overlap(p)
     )
 
 
