@@ -330,3 +330,51 @@ def test_a_run_killed_during_the_fill_fills_again_on_resume(cli_json, tmp_path):
     assert again["resumed"] == []
     assert _without_times(again) == _without_times(first)  # same seed, same packing
     assert again["static_balance_error"] < 0.03  # bottom + wall friction = weight
+
+
+# ------------------------------------------------------------------ --seeds
+
+
+@pytest.mark.usefixtures("lammps_available")
+def test_seeds_report_the_scatter_between_packings_and_resume(cli_json, tmp_path):
+    """--seeds 2: the case's seed is the command's result, the second packing's numbers beside
+    it; mean and spread are those of the two values; a resumed run reads the stored seed."""
+    import math
+
+    args = ["dem", "mobilize", *TINY, "--speed", "4 mm/s", "--seeds", "2"]
+    first = cli_json(*args, "--out", str(tmp_path), "--keep-checkpoint")
+    scatter = first["seed_scatter"]
+    assert scatter["seeds"] == [1, 2] and scatter["n"] == 2
+    forces = scatter["force"]["values"]
+    assert forces[0] == first["force"] and forces[1] != forces[0]
+    assert scatter["force"]["mean"] == pytest.approx(sum(forces) / 2)
+    assert scatter["force"]["std"] == pytest.approx(abs(forces[0] - forces[1]) / math.sqrt(2))
+    lo, hi = scatter["force"]["ci95_of_mean"]
+    assert lo < scatter["force"]["mean"] < hi
+    # up, no top weight: each packing's F_mob carries its weight and the wall's friction
+    assert min(forces) > first["weight"] * 0.9
+    assert (tmp_path / "checkpoint-dem-mobilize" / "seed-2.json").exists()
+    again = cli_json(*args, "--out", str(tmp_path), "--resume")
+    assert again["resumed"] == ["fill", "push", "seed-2"]
+    assert again["seed_scatter"] == scatter
+
+
+@pytest.mark.usefixtures("lammps_available")
+def test_janssen_seeds_report_mu_K_and_K_of_each_packing(cli_json):
+    # 60 mm: slices more than 2 d from both ends, where K is read
+    payload = cli_json("dem", "janssen", *TINY, "--set", "column.length=60mm", "--stages", "3",
+                       "--seeds", "2")
+    scatter = payload["seed_scatter"]
+    assert scatter["mu_K"]["values"][0] == pytest.approx(payload["mu_K"])
+    assert scatter["K"]["values"][0] == pytest.approx(payload["K"])
+    for key in ("mu_K", "K", "wall_friction"):
+        values = scatter[key]["values"]
+        assert len(values) == 2 and all(v is not None and v > 0 for v in values)
+    assert scatter["K"]["values"][0] == pytest.approx(payload["K"])
+
+
+def test_seeds_out_of_range_exit_2(cli):
+    line = _exit_2(cli, "dem", "mobilize", *TINY, "--seeds", "0")
+    assert "--seeds" in line
+    line = _exit_2(cli, "dem", "janssen", *TINY, "--set", "dem.seeds=101")
+    assert "dem.seeds" in line
