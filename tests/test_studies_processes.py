@@ -319,3 +319,38 @@ def test_a_study_bar_counts_every_sample_but_redraws_at_most_every_tenth_of_a_se
     redraws = [c for c, refresh in bar.calls if refresh]
     assert redraws[0] == 0 and redraws[-1] == 5000  # drawn at once and at the end
     assert len(redraws) <= 2 + elapsed / REDRAW_S  # one per interval, not one per sample
+
+
+def test_long_samples_are_shared_out_at_once_none_timed_alone():
+    """A method whose samples are long (a DEM run): the first sample is not computed alone
+    to time it; both processes start at once, each sample is computed once."""
+    import time
+
+    stamps: dict[int, tuple[float, float, int]] = {}
+    ran = []
+
+    def evaluate(i: int) -> dict:
+        start = time.monotonic()
+        time.sleep(0.3)
+        return {"ok": True, "outputs": {"start": start, "end": time.monotonic(),
+                                        "pid": float(os.getpid())}}
+
+    def record(i: int, result: dict) -> None:
+        o = result["outputs"]
+        stamps[i] = (o["start"], o["end"], int(o["pid"]))
+        ran.append(i)
+
+    out = processes.run_processes([0, 1], evaluate, record, workers=2, long_samples=True)
+    _no_workers_left()
+    assert sorted(ran) == [0, 1]
+    assert "long" in out.reason and out.executor == "processes"
+    (s0, e0, p0), (s1, e1, p1) = stamps[0], stamps[1]
+    assert p0 != p1  # one here, one on the forked process
+    assert max(s0, s1) < min(e0, e1)  # both ran at the same time
+
+
+def test_the_dem_method_declares_long_samples():
+    from granucol.studies.methods import METHODS
+
+    assert METHODS["dem"].long_samples
+    assert not METHODS["janssen"].long_samples

@@ -314,6 +314,9 @@ class Dem(_Section):
     """
 
     diameter: PositiveLength = 6.0
+    # the material's own grains (alumina spheres 1.85 mm, thesis section 4.1): what the
+    # coarse-graining study extrapolates to and the cost estimates quote
+    real_diameter: PositiveLength = 1.85
     spread: Annotated[Number, Field(ge=0, lt=0.5)] = 0.1
     # a number, or "calibrated": the particle friction whose DEM triaxial test gives
     # material.phi, from the stored calibration (granucol.dem.triaxial_calibration)
@@ -325,6 +328,9 @@ class Dem(_Section):
     target_overlap: Annotated[
         Number, Field(gt=0, le=0.05, description="fraction of the diameter")
     ] = 0.005
+    # the push's target inertial number (dem mobilize, dem export, the studies; the
+    # --inertial-number option overrides it): quasi-static below about 1e-3
+    inertial_number: Annotated[Number, Field(gt=0, le=0.1)] = 1e-3
     seed: Annotated[Integer, Field(ge=1, le=900_000_000)] = 1
     # packings (seeds seed, seed + 1, ...) whose scatter dem janssen / mobilize report
     seeds: Annotated[Integer, Field(ge=1, le=100, description="packings")] = 1

@@ -22,6 +22,7 @@ from granucol.cli.common import (
     quantity_option,
     resolve_case,
 )
+from granucol.cli.dem_coarse import register as register_coarse
 from granucol.cli.dem_cost import DryRunOption, dry_run
 from granucol.cli.dem_results import (
     Bar,
@@ -278,8 +279,9 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
                      speed: Annotated[str | None, typer.Option(
                          "--speed", help="Push speed, e.g. '4 mm/s' (a plain number: mm/s; "
                          "default: from --inertial-number)")] = None,
-                     inertial: Annotated[float, typer.Option(
-                         "--inertial-number", help="Target inertial number of the push.")] = 1e-3,
+                     inertial: Annotated[float | None, typer.Option(
+                         "--inertial-number", help="Target inertial number of the push "
+                         "(default: the case's dem.inertial_number).")] = None,
                      check_speed: Annotated[bool, typer.Option(
                          "--check-speed", help="Push the same packing again at half the speed "
                          "(quasi-static check).")] = False,
@@ -296,9 +298,10 @@ def mobilize_command(case: CaseOption = DEFAULT_CASE, set_: SetOption = None,
     v = quantity_option(speed, "speed", "--speed")  # mm/s ("4 mm/s", "0.4 cm/s", "4")
     if speed is not None and not (v is not None and v > 0):
         raise InputError(f"must be > 0, got {speed!r}", field="--speed")
-    if not 0 < inertial <= 0.1:
+    if inertial is not None and not 0 < inertial <= 0.1:
         raise InputError(f"must lie in (0, 0.1], got {inertial:g}", field="--inertial-number")
     c, outputs = _prepare(case, set_, out, threads, resume)
+    inertial = c.dem.inertial_number if inertial is None else inertial
     n_seeds = _seeds(c, seeds)
     runner = _engine(c, ranks)
     run, reduction = dem.reduced_case(c, reduce=reduce)
@@ -369,3 +372,4 @@ def _mobilize_scatter(runner, run, n: int, payload: dict, reduction, threads, sp
 
 
 register_triaxial(dem_app)
+register_coarse(dem_app)

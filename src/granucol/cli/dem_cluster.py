@@ -64,8 +64,10 @@ def export_command(
         str | None, typer.Option("--speed", help="Push speed (default: --inertial-number).")
     ] = None,
     inertial: Annotated[
-        float, typer.Option("--inertial-number", help="Target inertial number of the push.")
-    ] = 1e-3,
+        float | None,
+        typer.Option("--inertial-number",
+                     help="Target inertial number of the push (default: dem.inertial_number)."),
+    ] = None,
     hours: Annotated[
         float | None,
         typer.Option("--hours", help="Time limit of the job (default: 2 x the estimate)."),
@@ -88,7 +90,7 @@ def export_command(
     v = quantity_option(speed, "speed", "--speed")
     if speed is not None and not (v is not None and v > 0):
         raise InputError(f"must be > 0, got {speed!r}", field="--speed")
-    if not 0 < inertial <= 0.1:
+    if inertial is not None and not 0 < inertial <= 0.1:
         raise InputError(f"must lie in (0, 0.1], got {inertial:g}", field="--inertial-number")
     if hours is not None and not (math.isfinite(hours) and hours > 0):
         raise InputError(f"must be > 0, got {hours:g}", field="--hours")

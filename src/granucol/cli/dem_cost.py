@@ -13,7 +13,7 @@ DryRunOption = Annotated[
     typer.Option(
         "--dry-run",
         help="Print the grain count, the steps and the estimated core-hours of the case (and "
-        "of its column with the real grains, dem.diameter = 1.85 mm) from the measured "
+        "of its column with the real grains, dem.real_diameter) from the measured "
         "throughput; run nothing.",
     ),
 ]
@@ -24,7 +24,6 @@ def dry_run(case, mode: str, ranks: int, as_json: bool, stages: int = 8) -> None
     from granucol.dem.limits import (
         FILL_RATE,
         PUSH_RATE,
-        REAL_DIAMETER,
         check_width,
         cost,
         estimate,
@@ -33,10 +32,9 @@ def dry_run(case, mode: str, ranks: int, as_json: bool, stages: int = 8) -> None
     check_width(case)
     ours = cost(case, mode, stages)
     ours["memory_bytes"] = estimate(case, mode)["memory_bytes"]
-    real = cost(case.with_overrides({"dem.diameter": f"{REAL_DIAMETER} mm"}), mode, stages)
-    real["memory_bytes"] = estimate(
-        case.with_overrides({"dem.diameter": f"{REAL_DIAMETER} mm"}), mode
-    )["memory_bytes"]
+    real_case = case.with_overrides({"dem.diameter": f"{case.dem.real_diameter} mm"})
+    real = cost(real_case, mode, stages)
+    real["memory_bytes"] = estimate(real_case, mode)["memory_bytes"]
     payload = {
         "dry_run": True,
         "mode": mode,

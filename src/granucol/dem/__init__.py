@@ -133,11 +133,13 @@ def reduced_case(case, reduce: bool = False):
                                "default) the case's column runs"}
 
 
-def mobilize_case(case, threads: int = 1, speed: float | None = None, inertial: float = 1e-3,
-                  on_block: Callback = None, packing: Packing | None = None, on_packing=None):
+def mobilize_case(case, threads: int = 1, speed: float | None = None,
+                  inertial: float | None = None, on_block: Callback = None,
+                  packing: Packing | None = None, on_packing=None):
     """Fill (unless ``packing`` is given; ``on_packing(packing)`` is called with a new one),
-    then the push of ``loading.direction``; returns the :class:`MobilizeTest`. The case is
-    used as given (see :func:`reduced_case`)."""
+    then the push of ``loading.direction`` (at ``speed``, else at the inertial number
+    ``inertial``, else the case's ``dem.inertial_number``); returns the
+    :class:`MobilizeTest`. The case is used as given (see :func:`reduced_case`)."""
     from granucol.dem.mobilize_test import mobilize_test
 
     if packing is None:
@@ -152,7 +154,8 @@ def mobilize_case(case, threads: int = 1, speed: float | None = None, inertial: 
     result = mobilize_test(p, packing, direction=case.loading.direction,
                            top_stress=test_top_stress(case), support=support,
                            preload=h.preload, release=h.release, speed=speed,
-                           inertial=inertial, threads=threads, on_block=on_block)
+                           inertial=case.dem.inertial_number if inertial is None else inertial,
+                           threads=threads, on_block=on_block)
     result.seconds = time.perf_counter() - start
     return result
 
@@ -173,13 +176,30 @@ def speed_check(result, slow) -> dict:
             if slow.force else math.nan}
 
 
+def push_mu_k(payload: dict) -> float:
+    """The effective mu K of one push (:func:`granucol.janssen.effective_mu_k`): the constant-K
+    Janssen column of the packing's height, radius and unit weight that needs the push's
+    F_mob (``payload`` a ``dem mobilize`` JSON; its far-end load the top weight or the
+    support). NaN for a column that did not slide."""
+    from granucol.janssen import effective_mu_k
+
+    if not payload.get("sliding") or payload.get("sigma_load") is None:
+        return math.nan
+    area = math.pi * payload["radius"] ** 2
+    far = payload["far_end_force_constant"] / area
+    return effective_mu_k(payload["sigma_load"], far, payload["unit_weight_used"],
+                          payload["radius"], payload["height"], payload["direction"])
+
+
 #: outputs of :func:`dem_mobilization` and their units (for the studies' method table)
 DEM_OUTPUT_UNITS = {"force": "N", "reduced_column_force": "N", "force_onset": "N",
                     "sigma_load": "MPa", "force_max": "N", "force_plateau": "1",
                     "wall_radial_stress_rise": "1", "stick_slip_low": "N",
                     "stick_slip_high": "N", "weight": "N", "height": "mm", "particles": "1",
                     "inertial_number": "1", "max_overlap": "1", "static_balance_error": "1",
-                    "sliding": "1", "held": "1", "reduced": "1", "seconds": "s"}
+                    "sliding": "1", "held": "1", "reduced": "1", "seconds": "s",
+                    "K_before": "1", "packing_fraction": "1", "coordination_number": "1",
+                    "mu_K_effective": "1"}
 
 
 def dem_mobilization(case) -> dict[str, float]:
@@ -201,6 +221,11 @@ def dem_mobilization(case) -> dict[str, float]:
     out["stick_slip_low"], out["stick_slip_high"] = (float(v) for v in payload["stick_slip_band"])
     for flag in ("sliding", "held", "force_plateau"):
         out[flag] = float(payload[flag])
+    before = payload["wall_stress_profile"].get("before", {})
+    out["K_before"] = math.nan if before.get("K") is None else float(before["K"])
+    for key in ("packing_fraction", "coordination_number"):
+        out[key] = math.nan if payload.get(key) is None else float(payload[key])
+    out["mu_K_effective"] = push_mu_k(payload)
     out["reduced"] = float(reduction is not None)
     out["seconds"] = float(getattr(result, "seconds", math.nan))
     return out

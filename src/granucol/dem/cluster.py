@@ -94,7 +94,7 @@ def export_case(
     nodes: int = 1,
     packing=None,
     speed: float | None = None,
-    inertial: float = 1e-3,
+    inertial: float | None = None,
     hours: float | None = None,
 ) -> dict:
     """Write the job of ``case``'s ``dem mobilize`` into ``folder``; the manifest."""
@@ -110,7 +110,7 @@ def export_case(
     else:
         export.packing_files(packing, p, folder)
         files += ["packing.vars", "packing.data"]
-    push = push_settings(case, speed, inertial)
+    push = push_settings(case, speed, case.dem.inertial_number if inertial is None else inertial)
     scripts, n_plate, n_disc = export.push_script(p, push)
     for name, text in scripts.items():
         (folder / name).write_text(text)

@@ -78,8 +78,6 @@ PUSH_RATE = 3.0e6
 FILL_SETTLE, FILL_AGAIN = 0.33, 0.05
 #: the packing fraction a fill reaches (0.51-0.56 measured from 6 mm grains in R = 12-37.5 mm)
 PHI_PACKED = 0.55
-#: the real grains of the reference material (alumina, thesis section 4.1), mm
-REAL_DIAMETER = 1.85
 #: the longest stages of a push (s): up with a plate (per load stage), up without, down
 #: (seat + support or bottom removed), and per preload (apply + release)
 STAGE_TIME = {"up_stage": 0.5, "up_rest": 0.2, "down": 0.6, "preload": 1.0}
@@ -116,7 +114,7 @@ def cost(case, mode: str = "mobilize", stages: int = 8) -> dict:
         height = case.column.length
         packed = density * PHI_GUESS / PHI_PACKED  # the solid density of the packing reached
         packing = Packing(np.zeros((0, 3)), np.zeros(0), packed, height, PHI_PACKED, p.seed)
-        speed = default_speed(p, packing, 1e-3)
+        speed = default_speed(p, packing, case.dem.inertial_number)
         h = case.history
         if case.loading.direction == "down":
             stages = STAGE_TIME["down"]

@@ -185,7 +185,7 @@ class OnRanks:
         case,
         threads: int = 1,
         speed=None,
-        inertial: float = 1e-3,
+        inertial: float | None = None,
         on_block=None,
         packing=None,
         on_packing=None,

@@ -256,6 +256,43 @@ def mobilization_stress(
     return value
 
 
+def effective_mu_k(
+    sigma_load: float,
+    support: float,
+    unit_weight: float,
+    radius: float,
+    length: float,
+    direction: Direction = "up",
+) -> float:
+    """The mu K for which :func:`mobilization_stress` (eq 6.7 with weight) gives
+    ``sigma_load``: the effective wall friction coefficient times lateral ratio of one
+    measured mobilization (a DEM push, a test), the constant-K Janssen column read backwards.
+
+    ``up``: sigma_load - gamma L rises monotonically with mu K from sigma_sup, so a load at or
+    below sigma_sup + gamma L (the column's weight and top load, no friction) gives 0 and
+    every larger one a unique root. ``down``: the root where sigma_load rises past its
+    frictionless value sigma_sup - gamma L (it dips below it first when sigma_sup < gamma L /
+    2); NaN where none lies below mu K = 10 (or the overflow of exp(2 mu K L / R)).
+    """
+    if direction not in ("down", "up"):
+        raise InputError(f"must be 'down' or 'up', got {direction!r}",
+                         field="loading.direction")
+    frictionless = support + (unit_weight if direction == "up" else -unit_weight) * length
+
+    def excess(mu_k: float) -> float:
+        return mobilization_stress(support, unit_weight, mu_k, 1.0, radius, length,
+                                   direction) - sigma_load
+
+    if sigma_load <= frictionless:
+        return 0.0
+    high = min(10.0, 0.99 * MAX_EXPONENT * radius / (2.0 * length))
+    if excess(high) < 0.0:
+        return math.nan
+    from scipy.optimize import brentq
+
+    return float(brentq(excess, 0.0, high, xtol=1e-12, rtol=1e-12))
+
+
 def icp_stress_rise(E: float, nu: float, radius: float, delta_r: float) -> float:
     """Delta sigma_r = 4 G Delta r / D (MPa): the ICP design method's rise of the radial
     stress at failure on a pile shaft whose interface dilates by Delta r (Lehane, Jardine,

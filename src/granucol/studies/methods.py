@@ -32,6 +32,9 @@ class StudyMethod:
     #: raises :class:`~granucol.errors.InputError` when the method cannot run here (an
     #: optional engine that is not installed), before a study evaluates any sample
     check: Callable[[], Any] | None = None
+    #: every sample takes seconds or more (a DEM run): a study shares them out at once
+    #: instead of timing the first one alone while the other cores wait
+    long_samples: bool = False
 
     def __call__(self, case: Any) -> dict[str, float]:
         values = self.function(case)
@@ -111,7 +114,8 @@ METHODS: dict[str, StudyMethod | Callable[[Any], Mapping[str, Any]]] = {
     "fem": StudyMethod("fem", _fem, {**MOBILIZATION, "force_balance_error": "1",
                                      "newton_iterations": "1", "held": "1",
                                      "locked_in_wall_normal_force": "N"}),
-    "dem": StudyMethod("dem", _dem, DEM_OUTPUT_UNITS, seed_key="dem.seed", check=_dem_check),
+    "dem": StudyMethod("dem", _dem, DEM_OUTPUT_UNITS, seed_key="dem.seed", check=_dem_check,
+                       long_samples=True),
     "history-map": StudyMethod("history-map", _history_map, HISTORY_MAP_OUTPUTS),
 }
 

@@ -74,14 +74,21 @@ def _evaluate_forked(i: int):
 
 
 def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
-                  workers: int | None) -> Ran:
+                  workers: int | None, long_samples: bool = False) -> Ran:
     """The first sample here; the rest here and on ``workers - 1`` forked processes (no more
     than there are samples left), or inline where forking does not pay
-    (:func:`granucol.studies.executors.decide`)."""
+    (:func:`granucol.studies.executors.decide`). ``long_samples`` (a method whose every
+    sample takes seconds or more): every sample shared out at once, none timed alone."""
     check_available()
     n = workers or default_workers()
     if (few := too_few(n, todo)) is not None:
         return run_inline(todo, evaluate, record, few)
+    if long_samples:
+        rest = collections.deque(todo)
+        left = len(rest)
+        here = _share(rest, evaluate, record, min(n - 1, left))
+        return Ran("processes", f"the method's samples are long: shared out at once; {here} "
+                                f"computed here, {left - here} on the workers")
     first_s, timed = time_first(todo, evaluate, record)
     rest = collections.deque(todo[timed:])
     parallel, reason = decide(first_s, len(rest), n, STARTUP_S,

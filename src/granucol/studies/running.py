@@ -163,7 +163,8 @@ def run_study(
     elif route == "inline":
         ran = executors.run_inline(todo, evaluate, record, "inline requested")
     elif route == "processes":
-        ran = processes.run_processes(todo, evaluate, record, workers)
+        long_samples = getattr(method_function(method), "long_samples", False)
+        ran = processes.run_processes(todo, evaluate, record, workers, long_samples)
     elif route == "dask":
         ran = executors.run_dask(todo, submit, record, scheduler, workers)
     else:
