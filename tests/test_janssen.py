@@ -276,3 +276,35 @@ def test_k_rule_k0_nc_takes_the_measured_loading_ratio(cli):
     code, out, err = cli("janssen", "--set", "janssen.K=k0_nc", "--json")
     assert code == 2 and out == ""
     assert "janssen.K" in err and "material.k0_nc" in err
+
+
+# ------------------------------------------------------------ the effective mu K (eq 6.7 backwards)
+@pytest.mark.parametrize("direction", ["up", "down"])
+@pytest.mark.parametrize("support", [0.0, 1e-4, 2e-3])
+@pytest.mark.parametrize("mu_k", [0.02, 0.2, 0.9])
+def test_effective_mu_k_inverts_the_janssen_column_with_weight(direction, support, mu_k):
+    gamma, radius, length = 6.8e-6, 37.5, 150.0
+    if direction == "down" and support == 0.0:
+        pytest.skip("a column pushed down onto no support slides under its own weight")
+    sigma = j.mobilization_stress(support, gamma, mu_k, 1.0, radius, length, direction)
+    frictionless = support + (gamma if direction == "up" else -gamma) * length
+    if sigma <= frictionless:  # down with a small support: below the frictionless value
+        assert j.effective_mu_k(sigma, support, gamma, radius, length, direction) == 0.0
+        return
+    found = j.effective_mu_k(sigma, support, gamma, radius, length, direction)
+    assert found == pytest.approx(mu_k, rel=1e-9)
+
+
+def test_effective_mu_k_of_a_weightless_column_is_eq_6_7_read_backwards():
+    # gamma = 0: sigma_load = sigma_sup exp(2 mu K L / R)
+    radius, length, support = 37.5, 150.0, 0.01
+    sigma = support * math.exp(2 * 0.34 * length / radius)
+    assert j.effective_mu_k(sigma, support, 0.0, radius, length, "up") == pytest.approx(0.34)
+
+
+def test_effective_mu_k_is_zero_for_the_weight_alone_and_nan_beyond_reach():
+    gamma, radius, length = 6.8e-6, 37.5, 150.0
+    assert j.effective_mu_k(gamma * length, 0.0, gamma, radius, length, "up") == 0.0
+    assert math.isnan(j.effective_mu_k(1e300, 0.0, gamma, radius, length, "up"))
+    with pytest.raises(InputError, match="up"):
+        j.effective_mu_k(1.0, 0.0, gamma, radius, length, "sideways")
