@@ -121,6 +121,27 @@ def test_calibration_root_find_hits_the_target(monkeypatch):
     assert len(d["runs"]) <= 8
 
 
+def test_rolling_calibration_varies_the_rolling_resistance_at_the_case_friction(monkeypatch):
+    class _Rolled(_Fake):
+        def to_dict(self) -> dict:
+            d = super().to_dict()  # phi_peak a known function of mu_r here
+            return {**d, "particle_friction": 0.5, "rolling_friction": self.mu}
+
+    seen = []
+
+    def fake(case, settings, friction=None, on_block=None):
+        assert friction is None  # the case's particle friction
+        seen.append(case.dem.rolling_friction)
+        return _Rolled(case.dem.rolling_friction)
+
+    monkeypatch.setattr(cal, "triaxial_case", fake)
+    d = cal.calibrate(CASE, target=30.0, tolerance=0.05, knob="rolling_friction").to_dict()
+    assert d["knob"] == "rolling_friction" and d["bracket"] == [0.0, 0.6]
+    assert seen[:2] == [0.0, 0.6]
+    assert d["converged"] and d["rolling_friction"] == pytest.approx(0.4, abs=0.01)
+    assert d["particle_friction"] == 0.5
+
+
 def test_calibration_reports_an_unreachable_target(monkeypatch):
     monkeypatch.setattr(
         cal, "triaxial_case", lambda case, settings, friction, on_block: _Fake(friction)
@@ -210,6 +231,8 @@ def test_calibrated_friction_of_the_reference_case_is_refused(capsys):
         (["--tolerance", "0"], "--tolerance"),
         (["--preparation-friction", "-0.1"], "--preparation-friction"),
         (["--set", "dem.particle_friction=-1"], "dem.particle_friction"),
+        (["--set", "dem.rolling_friction=1.5"], "dem.rolling_friction"),
+        (["--calibrate", "--calibrate-rolling"], "--calibrate-rolling"),
     ],
 )
 def test_bad_input_exits_2_naming_the_field(capsys, args, field):
@@ -262,6 +285,25 @@ def test_phi_grows_with_the_particle_friction(lammps_available):
     peaks = [triaxial_case(CASE, FIXED, friction=mu).phi_peak for mu in (0.05, 0.2, 0.8)]
     assert peaks[0] < peaks[1] < peaks[2]
     assert 5.0 < peaks[0] < 20.0 and peaks[2] < 40.0  # spheres: no rolling resistance
+
+
+def test_rolling_resistance_raises_the_friction_angle(lammps_available):
+    """dem.rolling_friction: the grains' rolling resisted (a torque of at most mu_r Fn R_eff)
+    take a larger stress ratio at the same particle friction; 0 is the smooth spheres."""
+    peaks = [triaxial_case(CASE.with_overrides({"dem.rolling_friction": mu_r}), FIXED,
+                           friction=0.5).phi_peak for mu_r in (0.0, 0.3)]
+    assert peaks[1] > peaks[0] + 3.0
+
+
+def test_the_rolling_resistance_enters_the_grain_contacts_only():
+    from granucol.dem.deck import contacts, hooke
+    from granucol.dem.params import parameters
+
+    p = parameters(CASE.with_overrides({"dem.rolling_friction": 0.2}), "janssen")
+    assert "rolling sds" not in hooke(p, 0.3)  # the walls
+    assert "rolling sds" in contacts(p, 1e-6) and " 0.2 damping" in contacts(p, 1e-6)
+    smooth = parameters(CASE, "janssen")
+    assert "rolling" not in contacts(smooth, 1e-6)
 
 
 def test_calibration_hits_its_target_on_a_small_sample(lammps_available):

@@ -323,6 +323,9 @@ class Dem(_Section):
     particle_friction: Annotated[
         Literal["calibrated"] | float, BeforeValidator(_particle_friction)
     ] = 0.5
+    # grain-grain rolling resistance mu_r (the torque limit mu_r Fn R_eff; 0: smooth spheres):
+    # what lets spheres reach the friction angle of real, not quite round grains
+    rolling_friction: Annotated[Number, Field(ge=0, le=1)] = 0.0
     restitution: Annotated[Number, Field(gt=0, le=1)] = 0.3
     stiffness: Annotated[Literal["auto"] | float, BeforeValidator(_dem_stiffness)] = "auto"
     target_overlap: Annotated[

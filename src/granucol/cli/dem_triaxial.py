@@ -100,6 +100,15 @@ def triaxial_command(
             "material.phi (regula falsi on a few tests).",
         ),
     ] = False,
+    calibrate_rolling: Annotated[
+        bool,
+        typer.Option(
+            "--calibrate-rolling",
+            help="Find the rolling resistance dem.rolling_friction in [0, 0.6] (at the "
+            "case's particle friction) whose phi_peak equals material.phi: what spheres "
+            "need where the particle friction alone cannot reach it.",
+        ),
+    ] = False,
     tolerance: Annotated[
         float, typer.Option("--tolerance", help="Calibration tolerance on phi_peak (deg).")
     ] = 0.5,
@@ -113,6 +122,11 @@ def triaxial_command(
     settings = _settings(grains, confining, inertial, max_strain, preparation)
     if not 0.01 <= tolerance <= 5:
         raise InputError(f"must lie in [0.01, 5] deg, got {tolerance:g}", field="--tolerance")
+    if calibrate and calibrate_rolling:
+        raise InputError("give --calibrate or --calibrate-rolling, not both",
+                         field="--calibrate-rolling")
+    knob = "rolling_friction" if calibrate_rolling else "particle_friction"
+    calibrate = calibrate or calibrate_rolling
     load_lammps()  # exit 2 with the install line before --out is touched
     outputs = Outputs(out)
     with progress(disable=as_json) as bar:
@@ -120,7 +134,8 @@ def triaxial_command(
         if calibrate:
             from granucol.dem.triaxial_calibration import calibrate as run_calibration
 
-            payload = run_calibration(c, settings, tolerance=tolerance, on_block=on_block).to_dict()
+            payload = run_calibration(c, settings, tolerance=tolerance, on_block=on_block,
+                                      knob=knob).to_dict()
         else:
             from granucol.dem.triaxial_test import triaxial_case
 
@@ -160,31 +175,31 @@ def _render_test(d: dict, case_name: str, outputs: Outputs) -> None:
 
 def _render_calibration(d: dict, case_name: str, outputs: Outputs) -> None:
     con = console()
+    knob = d.get("knob", "particle_friction")
+    name = "particle friction" if knob == "particle_friction" else "rolling resistance"
     con.print(
-        f"DEM triaxial calibration of '{case_name}': target phi_peak = "
+        f"DEM triaxial calibration of '{case_name}' ({name}): target phi_peak = "
         f"{d['target_phi']:g} deg +- {d['tolerance']:g}"
     )
-    con.print(f"{'mu_p':>8} {'phi_peak':>9} {'phi_cs':>8} {'fraction':>9}")
+    con.print(f"{'mu_p':>8} {'mu_r':>6} {'phi_peak':>9} {'phi_cs':>8} {'fraction':>9}")
     for run in d["runs"]:
         con.print(
-            f"{run['particle_friction']:8.4f} {run['phi_peak']:9.2f} "
-            f"{run['phi_cs']:8.2f} {run['solid_fraction']:9.3f}"
+            f"{run['particle_friction']:8.4f} {run.get('rolling_friction', 0.0):6.3f} "
+            f"{run['phi_peak']:9.2f} {run['phi_cs']:8.2f} {run['solid_fraction']:9.3f}"
         )
     best = d["closest"]
     if d["converged"]:
-        con.print(
-            f"  particle friction {d['particle_friction']:.4f} (phi_peak "
-            f"{best['phi_peak']:.2f} deg)"
-        )
+        con.print(f"  {name} {d[knob]:.4f} (phi_peak {best['phi_peak']:.2f} deg): "
+                  f"--set dem.{knob}={d[knob]:.4g}")
     elif not d["reachable"]:
         con.print(
             f"  not reachable in [{d['bracket'][0]:g}, {d['bracket'][1]:g}]: closest "
-            f"phi_peak {best['phi_peak']:.2f} deg at {best['particle_friction']:g}"
+            f"phi_peak {best['phi_peak']:.2f} deg at {best[knob]:g}"
         )
     else:
         con.print(
             f"  not converged: closest phi_peak {best['phi_peak']:.2f} deg at "
-            f"{best['particle_friction']:.4f}"
+            f"{best[knob]:.4f}"
         )
     print_written(outputs)
 

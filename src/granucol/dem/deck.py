@@ -27,13 +27,17 @@ BALANCE_EVERY = 1000
 AVERAGE_SAMPLE = 5
 
 
-def hooke(p: DemParameters, mu: float) -> str:
-    """The contact law (grains and walls): Hookean normal, linear history tangential."""
+def hooke(p: DemParameters, mu: float, rolling: float = 0.0) -> str:
+    """The contact law (grains and walls): Hookean normal, linear history tangential; with
+    ``rolling`` > 0 a rolling resistance (``rolling sds``: a spring of the tangential
+    stiffness on the relative rolling displacement, undamped, slipping at ``rolling`` times
+    the normal force, i.e. a torque of at most rolling Fn R_eff)."""
     kn = p.stiffness * 1e3  # N/mm -> N/m
     kt = p.tangential_stiffness * 1e3
+    roll = f" rolling sds {kt:.8g} 0.0 {rolling:.8g}" if rolling > 0 else ""
     return (
         f"hooke {kn:.8g} {p.restitution:.8g} tangential linear_history {kt:.8g} 1.0 "
-        f"{mu:.8g} damping coeff_restitution"
+        f"{mu:.8g}{roll} damping coeff_restitution"
     )
 
 
@@ -56,7 +60,7 @@ def contacts(p: DemParameters, dt: float | str) -> str:
 neighbor {0.2 * p.d_max * MM:.8g} bin
 neigh_modify delay 0 every 1 check yes
 pair_style granular
-pair_coeff * * {hooke(p, p.particle_friction)}
+pair_coeff * * {hooke(p, p.particle_friction, p.rolling_friction)}
 group grains type {GRAIN}
 group plate type {PLATE}
 group disc type {DISC}

@@ -39,6 +39,7 @@ class DemParameters:
     unit_weight_source: str
     seed: int
     K: float  # the case's lateral stress ratio (for the closed-form comparison)
+    rolling_friction: float = 0.0  # grain-grain rolling resistance (0: none)
 
     @property
     def area(self) -> float:
@@ -141,5 +142,5 @@ def parameters(case, mode: str = "janssen") -> DemParameters:
         wall_friction=case.wall.mu,
         restitution=dem.restitution, stiffness=stiffness, stiffness_rule=rule,
         expected_stress=sigma, unit_weight=gamma, unit_weight_source=source, seed=dem.seed,
-        K=_k(case),
+        K=_k(case), rolling_friction=dem.rolling_friction,
     )

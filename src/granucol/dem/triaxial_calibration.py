@@ -28,6 +28,10 @@ from granucol.dem.triaxial_test import TriaxialSettings, triaxial_case
 from granucol.results import Result
 
 LOW, HIGH = 0.1, 1.0
+#: what a calibration varies, and its bracket: the particle friction, or (at the case's
+#: particle friction) the rolling resistance, which spheres need to reach the friction angle
+#: of real grains
+BRACKETS = {"particle_friction": (LOW, HIGH), "rolling_friction": (0.0, 0.6)}
 #: deg
 TOLERANCE = 0.5
 #: particle frictions of the stored table
@@ -45,6 +49,7 @@ class Calibration(Result):
     converged: bool = False
     reachable: bool = True
     seconds: float = 0.0
+    knob: str = "particle_friction"  # a key of BRACKETS
 
     @property
     def best(self) -> dict[str, float]:
@@ -57,9 +62,11 @@ class Calibration(Result):
             "tolerance": self.tolerance,
             "converged": self.converged,
             "reachable": self.reachable,
+            "knob": self.knob,
             "particle_friction": best["particle_friction"] if self.converged else None,
+            "rolling_friction": best["rolling_friction"] if self.converged else None,
             "closest": dict(best),
-            "bracket": [LOW, HIGH],
+            "bracket": list(BRACKETS[self.knob]),
             "runs": [dict(run) for run in self.runs],
             "settings": asdict(self.settings),
             "seconds": self.seconds,
@@ -78,6 +85,7 @@ def summary(result) -> dict[str, float]:
     d = result.to_dict()
     return {
         "particle_friction": d["particle_friction"],
+        "rolling_friction": d.get("rolling_friction", 0.0),
         "phi_peak": d["phi_peak"],
         "phi_cs": d["phi_cs"],
         "strain_at_peak": d["strain_at_peak"],
@@ -101,25 +109,34 @@ def calibrate(
     on_run: Callable[[dict], None] | None = None,
     on_block: Callable[[dict], None] | None = None,
     known: dict[float, dict] | None = None,
+    knob: str = "particle_friction",
 ) -> Calibration:
-    """The particle friction whose phi_peak equals ``target`` (deg; default the case's
-    ``material.phi``) within ``tolerance``; ``known``: tests already run with these
-    settings, by particle friction (a serial LAMMPS run repeats itself exactly)."""
+    """The particle friction (``knob = "rolling_friction"``: the rolling resistance at the
+    case's particle friction) whose phi_peak equals ``target`` (deg; default the case's
+    ``material.phi``) within ``tolerance``, searched in :data:`BRACKETS`; ``known``: tests
+    already run with these settings, by the knob's value (a serial LAMMPS run repeats
+    itself exactly)."""
+    if knob not in BRACKETS:
+        raise ValueError(f"knob must be one of {sorted(BRACKETS)}, got {knob!r}")
     settings = settings or TriaxialSettings()
     target = case.material.phi if target is None else float(target)
-    out = Calibration(target, tolerance, settings)
+    out = Calibration(target, tolerance, settings, knob=knob)
     start = time.perf_counter()
 
-    def f(mu: float) -> float:
-        run = (known or {}).get(mu) or summary(
-            triaxial_case(case, settings, friction=mu, on_block=on_block)
-        )
+    def test(value: float):
+        if knob == "particle_friction":
+            return triaxial_case(case, settings, friction=value, on_block=on_block)
+        rolled = case.with_overrides({"dem.rolling_friction": value})
+        return triaxial_case(rolled, settings, on_block=on_block)
+
+    def f(value: float) -> float:
+        run = (known or {}).get(value) or summary(test(value))
         out.runs.append(run)
         if on_run is not None:
             on_run(run)
         return run["phi_peak"] - target
 
-    a, b = LOW, HIGH
+    a, b = BRACKETS[knob]
     fa, fb = f(a), f(b)
     out.reachable = fa <= tolerance and fb >= -tolerance
     out.converged = min(abs(fa), abs(fb)) <= tolerance

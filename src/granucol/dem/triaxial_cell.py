@@ -120,7 +120,7 @@ c_stress[3] c_stress[4] c_stress[5] c_stress[6] c_ke
     def set_friction(self, friction: float) -> None:
         """The grains' Coulomb friction (the contacts keep their history)."""
         self.friction = float(friction)
-        self.session(f"pair_coeff * * {hooke(self.p, self.friction)}")
+        self.session(f"pair_coeff * * {hooke(self.p, self.friction, self.p.rolling_friction)}")
 
     # ------------------------------------------------------------------ state
     @property

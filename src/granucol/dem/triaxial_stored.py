@@ -20,7 +20,10 @@ STORED = "triaxial-calibration.json"
 REGENERATE = "python -m granucol.dem.triaxial_calibration"
 #: the case's inputs a stored calibration holds for (phi_peak depends on no others when
 #: dem.stiffness = "auto": the test is self-similar in the diameter and the confining stress)
-KEYS = ("dem.spread", "dem.restitution", "dem.stiffness", "dem.target_overlap", "dem.seed")
+KEYS = ("dem.spread", "dem.restitution", "dem.stiffness", "dem.target_overlap", "dem.seed",
+        "dem.rolling_friction")
+#: the inputs of a calibration stored before a key existed: the key's default
+STORED_DEFAULTS = {"dem.rolling_friction": 0.0}
 
 
 def load_stored() -> dict[str, Any]:
@@ -38,8 +41,9 @@ def stored_friction(case) -> float:
     interpolated in the stored phi_peak table when phi lies inside it; otherwise exit 2."""
     data = load_stored()
     name = "dem.particle_friction"
-    if inputs(case) != data["inputs"]:
-        changed = ", ".join(k for k in KEYS if data["inputs"].get(k) != case.get(k))
+    stored = {**STORED_DEFAULTS, **data["inputs"]}
+    if inputs(case) != stored:
+        changed = ", ".join(k for k in KEYS if stored.get(k) != case.get(k))
         raise InputError(
             f'"calibrated": the stored calibration is for other grains '
             f"({changed} differ); run `granucol dem triaxial --calibrate` and "

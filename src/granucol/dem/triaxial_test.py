@@ -308,6 +308,7 @@ class TriaxialTest(Result):
             "peak_reached": not bool(self.critical[peak]),
             "dilatancy_cs": self.dilatancy_cs,
             "particle_friction": p.particle_friction,
+            "rolling_friction": p.rolling_friction,
             "preparation_friction": (
                 p.particle_friction if s.preparation_friction is None else s.preparation_friction
             ),
