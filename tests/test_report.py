@@ -166,6 +166,22 @@ def test_dem_section_from_the_stored_run(report_file):
     assert np.allclose(fem, janssen, rtol=0.3)
 
 
+def test_coarse_graining_section_from_the_stored_study(report_file):
+    path, sections = report_file
+    sec = _section(sections, "The way to the real grains")
+    assert sec.rows == []  # a stored study: nothing of it was computed in this run
+    assert "granucol dem coarse-grain" in sec.text
+    per_diameter, extrapolated = sec.tables[0][2], sec.tables[1][2]
+    grains = [float(r[2]) for r in per_diameter]
+    assert grains == sorted(grains)  # largest grains first: fewest of them
+    assert {r[0] for r in extrapolated} >= {"effective mu K of the push", "F_mob [N]"}
+    for row in extrapolated:
+        value, interval = float(row[1]), row[2].strip("[]").split(", ")
+        assert float(interval[0]) < value < float(interval[1])
+    images = _section_images(path.read_text(encoding="utf-8"), sec.title)
+    assert len(images) == len(sec.figures) == 1 and images[0].std() > 0.02
+
+
 @pytest.mark.slow  # a Janssen test and three pushes of 20-60 grains: about 25 s
 def test_full_dem_cross_check_puts_its_numbers_in_the_table():
     from granucol import dem

@@ -85,3 +85,40 @@ def force_displacement(runs: list[dict], direction: str):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     return fig
+
+
+#: the quantities of a coarse-graining figure and their axis labels
+COARSE_PANELS = (("mu_K_effective", "effective mu K of the push"),
+                 ("force", "F_mob [N]"),
+                 ("wall_radial_stress_rise", "wall radial stress rise"),
+                 ("K_before", "K = sigma_r(wall) / sigma_z before"))
+
+
+def coarse_graining(study: dict):
+    """The coarse-graining study (:func:`granucol.studies.coarse_graining.coarse_graining`):
+    each packing's value against the grain diameter, the least-squares line in d and its
+    value at the real grains with the 95 % interval."""
+    fig, axes = figure((8.4, 6.0), ncols=2, nrows=2)
+    rows = study["samples"]
+    target = study["real_diameter"]
+    d = np.array([r["diameter"] for r in rows], float)
+    span = np.linspace(min(target, d.min()) * 0.9, d.max() * 1.05, 50)
+    for ax, (key, label) in zip(np.ravel(axes), COARSE_PANELS, strict=True):
+        v = np.array([np.nan if r[key] is None else r[key] for r in rows], float)
+        ax.plot(d, v, "o", color="C0", mfc="none", label="one packing")
+        line = study["extrapolation"][key]
+        if line["value"] is not None and np.isfinite(line["value"]):
+            intercept = line["value"] - line["slope"] * target
+            ax.plot(span, intercept + line["slope"] * span, "-", color="C0", lw=1,
+                    label="least-squares line in d")
+            lo, hi = line["ci95"]
+            error = [[line["value"] - lo], [hi - line["value"]]]
+            ax.errorbar([target], [line["value"]], yerr=error, fmt="s", color="C3", capsize=4,
+                        label=f"d = {target:g} mm (95 % interval)")
+        ax.set_xlabel("grain diameter d [mm]")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    np.ravel(axes)[0].legend(fontsize=7)
+    fig.suptitle(f"Coarse graining: R = {study['radius']:g} mm, L = {study['length']:g} mm, "
+                 f"{study['seeds']} packings per diameter", fontsize=9)
+    return fig

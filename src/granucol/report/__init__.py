@@ -22,6 +22,7 @@ from granucol.errors import ConvergenceError
 from granucol.report.html import render_html
 from granucol.report.model import Row, Section, fmt
 from granucol.report.sections.dem import dem_section
+from granucol.report.sections.dem_coarse import dem_coarse_section
 from granucol.report.sections.fem import fem_long_column_section, fem_uniaxial_section
 from granucol.report.sections.fourier_bessel import fourier_bessel_section
 from granucol.report.sections.gap import gap_section
@@ -43,6 +44,7 @@ SECTIONS: list[tuple[SectionFunction, str]] = [
     (history_section, "Mobilization after a load history"),
     (gap_section, "Why the experiments are 3-5 x the models"),
     (dem_section, "Discrete element cross-check"),
+    (dem_coarse_section, "DEM coarse graining"),
 ]
 
 

@@ -1,0 +1,138 @@
+"""``granucol dem coarse-grain``: the case's column at several grain diameters and seeds, and
+the extrapolation of mu K, F_mob and the wall stress rise to the real grains."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from granucol.cli.common import (
+    DEFAULT_CASE,
+    CaseOption,
+    JsonOption,
+    OutOption,
+    Outputs,
+    SetOption,
+    console,
+    emit,
+    option_names,
+    print_written,
+    progress,
+    quantity_option,
+    resolve_case,
+    study_progress,
+)
+from granucol.errors import InputError
+
+#: the store of finished samples inside --out (a rerun computes only what is missing)
+STORE = "coarse-graining-samples"
+
+
+def _diameters(text: str) -> list[float]:
+    values = []
+    for item in text.split(","):
+        value = quantity_option(item.strip(), "length", "--diameters")
+        if value is None or not value > 0:
+            raise InputError(f"must be grain diameters > 0, e.g. '6,4.5,3' (mm), got {text!r}",
+                             field="--diameters")
+        values.append(value)
+    return values
+
+
+def coarse_grain_command(
+    case: CaseOption = DEFAULT_CASE,
+    set_: SetOption = None,
+    as_json: JsonOption = False,
+    out: OutOption = None,
+    diameters: Annotated[
+        str, typer.Option("--diameters", help="Grain diameters, comma-separated (mm, units "
+                          "allowed: '6,4.5,3' or '6 mm,0.45 cm').")
+    ] = "6,4.5,3",
+    seeds: Annotated[
+        int, typer.Option("--seeds", help="Packings per diameter (seeds dem.seed, +1, ...).")
+    ] = 2,
+    executor: Annotated[
+        str, typer.Option("--executor", help="auto | inline | processes | dask (the "
+                          "studies' executors: samples side by side on the cores).")
+    ] = "auto",
+    workers: Annotated[
+        int | None, typer.Option("--workers", help="Computing processes (default: cores).")
+    ] = None,
+    fresh: Annotated[
+        bool, typer.Option("--fresh", help="Recompute the samples stored in OUT.")
+    ] = False,
+) -> None:
+    """Coarse-graining study: the case's R and L pushed at each grain diameter on several
+    packings; per diameter the seed scatter, per quantity the line in d and its value at
+    dem.real_diameter with a 95 % interval, and the real grains' cost."""
+    from granucol.dem.engine import load_lammps
+    from granucol.io import write_json
+    from granucol.studies.coarse_graining import coarse_graining, study_samples
+
+    c = resolve_case(case, set_)
+    values = _diameters(diameters)
+    with option_names({"diameters": "--diameters", "seeds": "--seeds"}):
+        study_samples(c, values, seeds)  # every diameter checked (fits, grain limit) first
+    if workers is not None and not 1 <= workers <= 1024:
+        raise InputError(f"must lie in [1, 1024], got {workers}", field="--workers")
+    load_lammps()  # exit 2 with the install line before --out is touched
+    outputs = Outputs(out)
+    store = None
+    if outputs.enabled:
+        store = outputs.path(STORE)
+        if fresh and store.exists():
+            import shutil
+
+            shutil.rmtree(store)
+    import contextlib
+
+    from granucol.io import hold_folder, save_figure, write_csv
+
+    with contextlib.ExitStack() as stack:
+        if outputs.folder is not None:  # a second run into OUT exits 2 naming this one
+            stack.enter_context(hold_folder(outputs.folder))
+        with progress(disable=as_json, forks=True) as bar:
+            task = bar.add_task("DEM coarse graining", total=len(values) * seeds)
+            payload = coarse_graining(c, values, seeds, store=store, executor=executor,
+                                      workers=workers, on_progress=study_progress(bar, task))
+        if outputs.enabled:
+            from granucol.plots.dem import coarse_graining as figure
+
+            rows = payload["samples"]
+            columns = {name: [float(r[name]) for r in rows] for name in (rows[0] if rows else {})}
+            outputs.write("coarse-graining.json", lambda path: write_json(path, payload))
+            if rows:
+                outputs.write("coarse-graining.csv", lambda path: write_csv(path, columns))
+                outputs.write("coarse-graining.png",
+                              lambda path: save_figure(path, figure(payload)))
+    emit(payload, as_json, lambda: _render(payload, outputs))
+
+
+def _render(d: dict, outputs: Outputs) -> None:
+    con = console()
+    con.print(f"DEM coarse graining of '{d['case']}': R = {d['radius']:g} mm, L = "
+              f"{d['length']:g} mm, pushed {d['direction']}, {d['seeds']} packing(s) per "
+              f"diameter, inertial number {d['inertial_number']:g}")
+    con.print(f"{'d [mm]':>7} {'grains':>7} {'mu K eff':>9} {'F_mob [N]':>10} "
+              f"{'rise':>6} {'K':>6} {'s':>7}")
+    for row in d["per_diameter"]:
+        con.print(f"{row['diameter']:7.3g} {row['particles']:7.0f} "
+                  f"{row['mu_K_effective']['mean']:9.4f} {row['force']['mean']:10.4g} "
+                  f"{row['wall_radial_stress_rise']['mean']:6.3f} {row['K_before']['mean']:6.3f} "
+                  f"{row['seconds']:7.0f}")
+    con.print(f"at d = {d['real_diameter']:g} mm (line in d, 95 % interval):")
+    for key, line in d["extrapolation"].items():
+        lo, hi = line["ci95"]
+        con.print(f"  {key}: {line['value']:.4g} [{lo:.4g}, {hi:.4g}], slope {line['slope']:.3g}"
+                  f" per mm [{line['slope_ci95'][0]:.3g}, {line['slope_ci95'][1]:.3g}]")
+    real = d["real_grains"]
+    con.print(f"the real grains: {real['grains']:,} grains, {real['core_hours']:.3g} "
+              f"core-hours ({real['core_hours'] / 64:.3g} h on 64 ranks at perfect scaling)")
+    for f in d["failed"]:
+        con.print(f"  failed: d = {f['diameter']:g} mm, seed {f['seed']}: {f['error']}")
+    print_written(outputs)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("coarse-grain")(coarse_grain_command)
