@@ -37,6 +37,22 @@ def cli_json(cli):
 
 
 @pytest.fixture
+def cli_refused(cli):
+    """Run the CLI expecting bad input: exit 2, nothing on stdout, one line on stderr;
+    returns the line."""
+
+    def invoke(*args: str) -> str:
+        code, out, err = cli(*args)
+        assert code == 2, err
+        assert out == ""
+        lines = err.strip().splitlines()
+        assert len(lines) == 1, err
+        return lines[0]
+
+    return invoke
+
+
+@pytest.fixture
 def share_every_sample(monkeypatch):
     """Studies hand samples to other processes however short they are: no start-up in the
     rule, no shortest sample, no second warm-up sample timed (tests of the sharing itself,

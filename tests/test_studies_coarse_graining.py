@@ -96,20 +96,11 @@ def test_diameters_that_cannot_run_are_refused_before_any_work(diameters, field)
 
 
 # ------------------------------------------------------------------ the CLI
-def _exit_2(cli, *args) -> str:
-    code, out, err = cli(*args)
-    assert code == 2, err
-    assert out == ""
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
-
-
-def test_bad_input_exits_2_naming_the_option(cli):
+def test_bad_input_exits_2_naming_the_option(cli_refused):
     sets = [a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]
-    assert "--diameters" in _exit_2(cli, "dem", "coarse-grain", *sets, "--diameters", "6,abc")
-    assert "--seeds" in _exit_2(cli, "dem", "coarse-grain", *sets, "--seeds", "0")
-    assert "dem.max_particles" in _exit_2(cli, "dem", "coarse-grain", *sets,
+    assert "--diameters" in cli_refused("dem", "coarse-grain", *sets, "--diameters", "6,abc")
+    assert "--seeds" in cli_refused("dem", "coarse-grain", *sets, "--seeds", "0")
+    assert "dem.max_particles" in cli_refused("dem", "coarse-grain", *sets,
                                           "--set", "dem.max_particles=500")
 
 

@@ -20,24 +20,14 @@ TINY = ["--set", "column.radius=12mm", "--set", "history.bottom=free",
 MAIN = "from granucol.cli import main; main()"
 
 
-def _exit_2(cli, *args):
-    """Exit 2, nothing on stdout, one line on stderr; returns the line."""
-    code, out, err = cli(*args)
-    assert code == 2, err
-    assert out == ""
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
-
-
 # ------------------------------------------------------------------ sizes, before any work
 
 
 @pytest.mark.parametrize("command", [["dem", "fill"], ["dem", "janssen"],
                                      ["dem", "mobilize", "--set", "dem.max_particles=0"]])
-def test_too_many_grains_exit_2_at_once_naming_the_limit(cli, tmp_path, command):
+def test_too_many_grains_exit_2_at_once_naming_the_limit(cli_refused, tmp_path, command):
     start = time.perf_counter()
-    line = _exit_2(cli, *command, "--set", "dem.diameter=0.3mm", "--out", str(tmp_path / "o"))
+    line = cli_refused(*command, "--set", "dem.diameter=0.3mm", "--out", str(tmp_path / "o"))
     assert time.perf_counter() - start < 5.0  # an estimate, no grain is made
     assert line.startswith("error: dem.grain_limit:")
     assert "31,076,733 grains" in line and "GiB" in line and "dem.grain_limit=" in line
@@ -86,9 +76,9 @@ def test_the_limit_is_a_case_key_that_can_be_raised_or_switched_off():
     assert limits.check_run(big.with_overrides({"dem.grain_limit": 0}))["grains"] > 10
 
 
-def test_beyond_the_available_memory_exits_2_whatever_the_limit(cli, monkeypatch):
+def test_beyond_the_available_memory_exits_2_whatever_the_limit(cli_refused, monkeypatch):
     monkeypatch.setattr(limits, "_available_bytes", lambda: 50 * 2**20)
-    line = _exit_2(cli, "dem", "fill", *TINY, "--set", "dem.grain_limit=0")
+    line = cli_refused("dem", "fill", *TINY, "--set", "dem.grain_limit=0")
     assert "dem.grain_limit" in line and "this machine has available" in line
 
 
@@ -134,8 +124,8 @@ print(estimate(case)["grains"], after - before, estimate(case)["memory_bytes"] -
 
 
 @pytest.mark.parametrize("command", [["dem", "fill"], ["dem", "janssen"], ["dem", "mobilize"]])
-def test_a_grain_wider_than_the_tube_exits_2(cli, command):
-    line = _exit_2(cli, *command, "--set", "column.radius=3.2mm")  # d (1 + 0.1) = 6.6 > 6.4
+def test_a_grain_wider_than_the_tube_exits_2(cli_refused, command):
+    line = cli_refused(*command, "--set", "column.radius=3.2mm")  # d (1 + 0.1) = 6.6 > 6.4
     assert line.startswith("error: dem.diameter:") and "6.6 mm" in line and "6.4 mm" in line
 
 
@@ -151,10 +141,10 @@ def test_the_largest_grain_must_be_narrower_than_the_tube():
 # ------------------------------------------------------------------ --speed
 
 
-def test_speed_with_a_length_unit_alone_exits_2(cli):
-    line = _exit_2(cli, "dem", "mobilize", *TINY, "--speed", "4 mm")
+def test_speed_with_a_length_unit_alone_exits_2(cli_refused):
+    line = cli_refused("dem", "mobilize", *TINY, "--speed", "4 mm")
     assert "--speed" in line and "expected a speed" in line and "a length" in line
-    line = _exit_2(cli, "dem", "mobilize", *TINY, "--speed", "0 mm/s")
+    line = cli_refused("dem", "mobilize", *TINY, "--speed", "0 mm/s")
     assert "--speed" in line and "> 0" in line
 
 
@@ -196,12 +186,12 @@ def test_mobilize_runs_the_case_column_by_default_a_reduced_one_when_asked(cli, 
 
 @pytest.mark.usefixtures("lammps_available")
 @pytest.mark.parametrize("command", [["dem", "fill"], ["dem", "janssen"], ["dem", "mobilize"]])
-def test_a_second_run_on_a_held_out_exits_2(cli, tmp_path, command):
+def test_a_second_run_on_a_held_out_exits_2(cli_refused, tmp_path, command):
     holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     try:
         (tmp_path / LOCK_NAME).write_text(json.dumps({"pid": holder.pid,
                                                       "host": os.uname().nodename}))
-        line = _exit_2(cli, *command, *TINY, "--out", str(tmp_path))
+        line = cli_refused(*command, *TINY, "--out", str(tmp_path))
         assert f"pid {holder.pid}" in line and "--out" in line
         assert sorted(p.name for p in tmp_path.iterdir()) == [LOCK_NAME]  # nothing mixed in
     finally:
@@ -217,7 +207,7 @@ def _without_times(payload):
 
 
 @pytest.mark.usefixtures("lammps_available")
-def test_janssen_killed_after_the_fill_resumes_to_the_same_result(cli, cli_json, tmp_path):
+def test_janssen_killed_after_the_fill_resumes_to_the_same_result(cli_refused, cli_json, tmp_path):
     """kill -9 once the packing is stored; --resume reads it (no second fill) and gives
     the uninterrupted run's result, grain for grain."""
     args = ["dem", "janssen", *TINY, "--stages", "6"]
@@ -240,9 +230,9 @@ def test_janssen_killed_after_the_fill_resumes_to_the_same_result(cli, cli_json,
     assert (out / LOCK_NAME).exists()  # left by the killed run
     assert not (out / "dem-janssen.json").exists()
 
-    line = _exit_2(cli, *args, "--stages", "5", "--out", str(out), "--resume")
+    line = cli_refused(*args, "--stages", "5", "--out", str(out), "--resume")
     assert "--resume" in line and "changed stages" in line
-    line = _exit_2(cli, *args, "--set", "dem.seed=2", "--out", str(out), "--resume")
+    line = cli_refused(*args, "--set", "dem.seed=2", "--out", str(out), "--resume")
     assert "case.dem.seed" in line
 
     resumed = cli_json(*args, "--out", str(out), "--resume")
@@ -307,15 +297,15 @@ def test_fill_resume_reads_the_stored_packing(cli_json, tmp_path, monkeypatch):
     assert weight / (area * again["height"]) == pytest.approx(again["unit_weight_used"], rel=1e-9)
 
 
-def test_resume_needs_out(cli):
+def test_resume_needs_out(cli_refused):
     for command in ("fill", "janssen", "mobilize"):
-        line = _exit_2(cli, "dem", command, *TINY, "--resume")
+        line = cli_refused("dem", command, *TINY, "--resume")
         assert line == "error: --resume: needs --out (the stored stages live in OUT)"
 
 
-def test_peak_memory_of_the_checks_is_small(cli):
+def test_peak_memory_of_the_checks_is_small(cli_refused):
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    _exit_2(cli, "dem", "fill", "--set", "dem.diameter=0.01mm")
+    cli_refused("dem", "fill", "--set", "dem.diameter=0.01mm")
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 32 * 1024  # KiB
 
 
@@ -373,8 +363,8 @@ def test_janssen_seeds_report_mu_K_and_K_of_each_packing(cli_json):
     assert scatter["K"]["values"][0] == pytest.approx(payload["K"])
 
 
-def test_seeds_out_of_range_exit_2(cli):
-    line = _exit_2(cli, "dem", "mobilize", *TINY, "--seeds", "0")
+def test_seeds_out_of_range_exit_2(cli_refused):
+    line = cli_refused("dem", "mobilize", *TINY, "--seeds", "0")
     assert "--seeds" in line
-    line = _exit_2(cli, "dem", "janssen", *TINY, "--set", "dem.seeds=101")
+    line = cli_refused("dem", "janssen", *TINY, "--set", "dem.seeds=101")
     assert "dem.seeds" in line
