@@ -83,6 +83,22 @@ def test_dem_rows_are_the_exponent_of_the_stored_mu_k(case, reference):
     assert push is not None and 0.05 < push < 1.0
 
 
+def test_the_real_grains_row_is_the_exponent_of_the_coarse_graining_line(case, reference):
+    from granucol.studies.coarse_graining import stored_study
+
+    study = stored_study()
+    slope = 2 * case.column.length / case.column.radius
+    assumed = case.wall.mu * case.material.nu / (1 - case.material.nu)
+    (row,) = gap.coarse_graining_rows(case, reference, assumed, slope, study)
+    mu_k = study["extrapolation"]["mu_K_effective"]["value"]
+    assert row.ratio == pytest.approx(math.exp(slope * (mu_k - assumed)), rel=1e-12)
+    assert row.sigma_load == pytest.approx(reference * row.ratio)
+    # the real grains' mu K lies below the coarse grains': the study's line falls with d
+    coarse = max(study["per_diameter"], key=lambda r: r["diameter"])
+    assert mu_k < coarse["mu_K_effective"]["mean"]
+    assert row.model.startswith(gap.MATERIAL_MODELS)  # a model of the material
+
+
 def test_verdict_takes_the_largest_plausible_ratio_and_the_band():
     rows = [gap.GapRow("m", "FE elastic", "a", "x", 1.0, 6.0, plausible=False),
             gap.GapRow("m", "FE elastic", "b", "x", 1.0, 3.5),

@@ -198,6 +198,11 @@ def dem_rows(case, reference: float, data: dict[str, Any] | None = None) -> list
     assumed = float(law["mu_K_assumed"])
     slope = 2.0 * case.column.length / case.column.radius
     grains = f"{data['diameter']:g} mm grains, R {data['radius']:g} mm"
+    # the stored run's grains are coarse: 2.5 per radius against the real grains' 20 in the
+    # case's tube; its mu K is not a plausible one of the real column (the coarse-graining
+    # study's line falls with d), so its rows do not enter the verdict
+    per_radius = data["radius"] / data["diameter"]
+    real = case.column.radius / case.dem.real_diameter
     rows = []
     for model, mu_k in (("DEM push (effective mu K)", dem_push_mu_k(data)),
                         ("DEM Janssen test", float(data["janssen_test"]["mu_K"]))):
@@ -206,14 +211,45 @@ def dem_rows(case, reference: float, data: dict[str, Any] | None = None) -> list
         factor = math.exp(slope * (mu_k - assumed))
         rows.append(GapRow("DEM", model, f"{grains}, mu K {mu_k:.3f} against {assumed:.3f}",
                            "particle friction, grain size", reference * factor, factor,
+                           plausible=per_radius >= real,
                            note=f"exp(2 (mu K_DEM - mu K) L / R) at L / R = "
-                                f"{case.column.length / case.column.radius:g}"))
+                                f"{case.column.length / case.column.radius:g}; R / d = "
+                                f"{per_radius:.3g} (the real grains: {real:.3g})"))
+    rows += coarse_graining_rows(case, reference, assumed, slope)
     rise = _wall_stress_rise(data)
     if rise is not None:
         rows.append(GapRow("DEM", "DEM wall radial stress at the onset / before the push",
                            grains, "particle friction, grain size", None, None,
                            note=f"wall_radial_stress_rise = {rise:.3g}"))
     return rows
+
+
+def coarse_graining_rows(case, reference: float, assumed: float, slope: float,
+                         study: dict[str, Any] | None = None) -> list[GapRow]:
+    """The DEM's effective mu K at the real grains: the stored coarse-graining study's line
+    in d (:mod:`granucol.studies.coarse_graining`) read at ``dem.real_diameter``, and the
+    factor exp(2 (mu K - mu K_case) L / R) it gives a column of the case's L / R."""
+    from granucol.studies.coarse_graining import stored_study
+
+    study = study if study is not None else stored_study()
+    if study is None:
+        return []
+    line = study["extrapolation"]["mu_K_effective"]
+    coarse = max(study["per_diameter"], key=lambda row: row["diameter"])
+    mu_k, (low, high) = line["value"], line["ci95"]
+    factor = math.exp(slope * (mu_k - assumed))
+    bounds = [math.exp(slope * (m - assumed)) for m in (low, high)]
+    return [GapRow(
+        "DEM", f"DEM push, coarse graining to the real grains (d = {study['real_diameter']:g} mm)",
+        f"R {study['radius']:g} mm, L {study['length']:g} mm, "
+        f"{' / '.join(f'{d:g}' for d in study['diameters'])} mm grains x {study['seeds']} "
+        f"seeds; mu K {mu_k:.3f} [{low:.3f}, {high:.3f}] against {assumed:.3f} "
+        f"({coarse['mu_K_effective']['mean']:.3f} with {coarse['diameter']:g} mm grains)",
+        "particle friction (the real grains extrapolated)", reference * factor, factor,
+        note=f"exp(2 (mu K_DEM - mu K) L / R) at L / R = "
+             f"{case.column.length / case.column.radius:g}, 95 % {bounds[0]:.3g}-"
+             f"{bounds[1]:.3g}; mu K of a column L / R = "
+             f"{study['length'] / study['radius']:g}")]
 
 
 def _wall_stress_rise(data: dict[str, Any]) -> float | None:
