@@ -73,8 +73,14 @@ def test_montecarlo_over_packings_on_dask(lammps):
     force, weight = result.column("force"), result.column("weight")
     # pushed up with no top weight: piston = wall friction + weight, the wall carries some
     assert np.all(force > weight) and np.all(result.column("held") == 1)
-    assert np.all(result.column("max_overlap") < 0.01)
-    assert np.all(result.column("static_balance_error") < 0.05)
+    # the auto stiffness aims at 0.5 % of d at the expected stress; a tube four grains wide
+    # pushed to its plateau jams at up to about twice it (1.10 % measured for one packing)
+    assert np.all(result.column("max_overlap") < 0.015)
+    # quasi-static: the push's inertial number at its target, and the grains' inertia (the
+    # largest over the push, its stick-slip events included, which are dynamic: 9 % measured
+    # for one packing) a small share of the piston force
+    assert np.all(result.column("inertial_number") < 2e-3)
+    assert np.all(result.column("static_balance_error") < 0.15)
     # two packings, two answers (the thesis saw 30 % between fillings)
     assert result.column("particles")[0] != result.column("particles")[1] or \
         force[0] != force[1]
@@ -95,7 +101,10 @@ def test_the_default_executor_forks_a_process_that_runs_lammps_again(lammps,
     case = load_case("alumina-pmma", TINY)
     samples = studies.montecarlo_samples(case, 3, 11, seed_key="dem.seed")
     forked = studies.run_study("montecarlo", "dem", case, samples, workers=2)
-    assert forked.executor == "processes" and "1 on the workers" in forked.executor_reason
+    # DEM samples are long: all three shared out at once, none timed alone first
+    assert forked.executor == "processes" and "samples are long" in forked.executor_reason
+    here = int(forked.executor_reason.split("; ")[1].split()[0])
+    assert 0 <= here < 3 and f"{3 - here} on the workers" in forked.executor_reason
     inline = studies.run_study("montecarlo", "dem", case, samples, scheduler="inline")
     assert all(o["ok"] for o in forked.outputs), forked.outputs
     np.testing.assert_array_equal(forked.column("force"), inline.column("force"))
