@@ -171,15 +171,24 @@ def test_coarse_graining_section_from_the_stored_study(report_file):
     sec = _section(sections, "The way to the real grains")
     assert sec.rows == []  # a stored study: nothing of it was computed in this run
     assert "granucol dem coarse-grain" in sec.text
-    per_diameter, extrapolated = sec.tables[0][2], sec.tables[1][2]
-    grains = [float(r[2]) for r in per_diameter]
-    assert grains == sorted(grains)  # largest grains first: fewest of them
-    assert {r[0] for r in extrapolated} >= {"effective mu K of the push", "F_mob [N]"}
-    for row in extrapolated:
-        value, interval = float(row[1]), row[2].strip("[]").split(", ")
-        assert float(interval[0]) < value < float(interval[1])
+    from granucol.studies.coarse_graining import STORED, stored_study
+
+    studies = [name for name in STORED if stored_study(name) is not None]
+    assert "smooth" in studies
+    assert len(sec.tables) == 2 * len(studies)  # per study: each diameter, the extrapolation
+    for k in range(len(studies)):
+        per_diameter, extrapolated = sec.tables[2 * k][2], sec.tables[2 * k + 1][2]
+        grains = [float(r[2]) for r in per_diameter]
+        assert grains == sorted(grains)  # largest grains first: fewest of them
+        assert {r[0] for r in extrapolated} >= {"effective mu K of the push", "F_mob [N]"}
+        for row in extrapolated:
+            if row[1] == "-":
+                continue
+            value, interval = float(row[1]), row[2].strip("[]").split(", ")
+            assert float(interval[0]) < value < float(interval[1])
     images = _section_images(path.read_text(encoding="utf-8"), sec.title)
-    assert len(images) == len(sec.figures) == 1 and images[0].std() > 0.02
+    assert len(images) == len(sec.figures) == len(studies)
+    assert all(img.std() > 0.02 for img in images)
 
 
 @pytest.mark.slow  # a Janssen test and three pushes of 20-60 grains: about 25 s

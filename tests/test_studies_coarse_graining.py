@@ -144,26 +144,24 @@ def test_the_study_of_a_small_column_measures_and_resumes(cli_json, tmp_path):
 
 
 # ------------------------------------------------------------------ the stored study
-def test_the_stored_study_is_physical_and_its_lines_are_those_of_its_packings():
-    """The bundled study (python -m granucol.studies.coarse_graining): every packing's F_mob
+@pytest.mark.parametrize("name", ["smooth", "rolling"])
+def test_the_stored_study_is_physical_and_its_lines_are_those_of_its_packings(name):
+    """A bundled study (python -m granucol.studies.coarse_graining NAME): every packing's F_mob
     carries its weight and the wall's friction, its mu K reproduces F_mob through the
     Janssen column with weight, the grain count scales as d^-3, and each extrapolation is
     the least-squares line through the stored packings."""
-    from granucol.studies.coarse_graining import (
-        STORED_OVERRIDES,
-        STORED_SEEDS,
-        stored_study,
-    )
+    from granucol.studies.coarse_graining import STORED, STORED_SEEDS, stored_study
 
-    study = stored_study()
+    study = stored_study(name)
     assert study is not None
-    assert study["overrides"] == STORED_OVERRIDES
+    assert study["overrides"] == STORED[name][1]
     assert study["seeds"] == STORED_SEEDS and study["failed"] == []
     radius, area = study["radius"], math.pi * study["radius"] ** 2
     rows = study["samples"]
     assert len(rows) == len(study["diameters"]) * STORED_SEEDS
     for row in rows:
         assert row["force"] > row["weight"]
+        assert row["force_plateau"] == 1.0 and row["held"] == 1.0
         gamma = row["weight"] / (area * row["height"])
         sigma = mobilization_stress(0.0, gamma, row["mu_K_effective"], 1.0, radius,
                                     row["height"], "up")
@@ -180,3 +178,24 @@ def test_the_stored_study_is_physical_and_its_lines_are_those_of_its_packings():
                             study["real_diameter"])
         assert line["value"] == pytest.approx(again["value"])
         assert line["ci95"][0] < line["value"] < line["ci95"][1]
+
+
+
+def test_grains_of_the_case_friction_angle_lean_less_on_the_wall():
+    """Rolling resistance (phi_peak 37 deg against the smooth spheres' 21.5 deg) lowers the
+    lateral ratio, as K0 = 1 - sin(phi) does (Jaky), and with it the push's mu K, at every
+    diameter of the same seeds."""
+    import math as m
+
+    from granucol.studies.coarse_graining import stored_study
+
+    smooth, rolling = stored_study("smooth"), stored_study("rolling")
+    for a, b in zip(smooth["per_diameter"], rolling["per_diameter"], strict=True):
+        assert a["diameter"] == b["diameter"]
+        assert b["mu_K_effective"]["mean"] < a["mu_K_effective"]["mean"]
+        assert b["packing_fraction"]["mean"] < a["packing_fraction"]["mean"]  # looser
+        if a["K_before"]["mean"] is not None:
+            assert b["K_before"]["mean"] < a["K_before"]["mean"]
+            jaky = (1 - m.sin(m.radians(37.0))) / (1 - m.sin(m.radians(21.5)))
+            ratio = b["K_before"]["mean"] / a["K_before"]["mean"]
+            assert ratio == pytest.approx(jaky, abs=0.15)  # 0.67-0.68 measured, 0.63 by Jaky

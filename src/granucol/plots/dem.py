@@ -119,6 +119,9 @@ def coarse_graining(study: dict):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     np.ravel(axes)[0].legend(fontsize=7)
-    fig.suptitle(f"Coarse graining: R = {study['radius']:g} mm, L = {study['length']:g} mm, "
-                 f"{study['seeds']} packings per diameter", fontsize=9)
+    mu_r = study.get("rolling_friction") or study.get("overrides", {}).get(
+        "dem.rolling_friction", 0.0)
+    grains = f"rolling resistance {mu_r:g}" if mu_r else "smooth spheres"
+    fig.suptitle(f"Coarse graining ({grains}): R = {study['radius']:g} mm, L = "
+                 f"{study['length']:g} mm, {study['seeds']} packings per diameter", fontsize=9)
     return fig

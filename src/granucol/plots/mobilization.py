@@ -164,8 +164,10 @@ def mechanism_ratios(rows, band: tuple[float, float]):
         ax.barh(yi, r.ratio, color="none" if bound else colours[r.mechanism],
                 edgecolor=colours[r.mechanism], hatch="//" if bound else None)
     ax.axvspan(*band, color="0.85", zorder=0, label=f"measured {band[0]:g}-{band[1]:g} x")
-    ax.set_yticks(y, [f"{r.model}: {r.inputs}".replace(" released, bottom free", ", free")
-                      for r in shown], fontsize=6)
+    labels = [f"{r.model}: {r.inputs}".replace(" released, bottom free", ", free")
+              for r in shown]
+    # a label of any length must leave the bars their width
+    ax.set_yticks(y, [t if len(t) <= 110 else t[:107] + "..." for t in labels], fontsize=6)
     ax.set_xlabel("sigma_load / Janssen support model")
     for m, c in colours.items():
         ax.barh(np.nan, 0, color=c, label=m)

@@ -226,30 +226,34 @@ def dem_rows(case, reference: float, data: dict[str, Any] | None = None) -> list
 
 def coarse_graining_rows(case, reference: float, assumed: float, slope: float,
                          study: dict[str, Any] | None = None) -> list[GapRow]:
-    """The DEM's effective mu K at the real grains: the stored coarse-graining study's line
-    in d (:mod:`granucol.studies.coarse_graining`) read at ``dem.real_diameter``, and the
-    factor exp(2 (mu K - mu K_case) L / R) it gives a column of the case's L / R."""
-    from granucol.studies.coarse_graining import stored_study
+    """The DEM's effective mu K at the real grains: a stored coarse-graining study's line in
+    d (:mod:`granucol.studies.coarse_graining`; ``study``, else every stored one) read at
+    ``dem.real_diameter``, and the factor exp(2 (mu K - mu K_case) L / R) it gives a column
+    of the case's L / R."""
+    from granucol.studies.coarse_graining import STORED, stored_study
 
-    study = study if study is not None else stored_study()
-    if study is None:
-        return []
-    line = study["extrapolation"]["mu_K_effective"]
-    coarse = max(study["per_diameter"], key=lambda row: row["diameter"])
-    mu_k, (low, high) = line["value"], line["ci95"]
-    factor = math.exp(slope * (mu_k - assumed))
-    bounds = [math.exp(slope * (m - assumed)) for m in (low, high)]
-    return [GapRow(
-        "DEM", f"DEM push, coarse graining to the real grains (d = {study['real_diameter']:g} mm)",
-        f"R {study['radius']:g} mm, L {study['length']:g} mm, "
-        f"{' / '.join(f'{d:g}' for d in study['diameters'])} mm grains x {study['seeds']} "
-        f"seeds; mu K {mu_k:.3f} [{low:.3f}, {high:.3f}] against {assumed:.3f} "
-        f"({coarse['mu_K_effective']['mean']:.3f} with {coarse['diameter']:g} mm grains)",
-        "particle friction (the real grains extrapolated)", reference * factor, factor,
-        note=f"exp(2 (mu K_DEM - mu K) L / R) at L / R = "
-             f"{case.column.length / case.column.radius:g}, 95 % {bounds[0]:.3g}-"
-             f"{bounds[1]:.3g}; mu K of a column L / R = "
-             f"{study['length'] / study['radius']:g}")]
+    studies = [study] if study is not None else [stored_study(name) for name in STORED]
+    rows = []
+    for one in (s for s in studies if s is not None):
+        line = one["extrapolation"]["mu_K_effective"]
+        coarse = max(one["per_diameter"], key=lambda row: row["diameter"])
+        mu_k, (low, high) = line["value"], line["ci95"]
+        factor = math.exp(slope * (mu_k - assumed))
+        bounds = [math.exp(slope * (m - assumed)) for m in (low, high)]
+        mu_r = one.get("overrides", {}).get("dem.rolling_friction", 0.0)
+        grains = f"rolling resistance {mu_r:g}" if mu_r else "smooth spheres"
+        rows.append(GapRow(
+            "DEM", f"DEM push at the real grains ({one['real_diameter']:g} mm), {grains}",
+            f"mu K {mu_k:.3f} [{low:.3f}, {high:.3f}] against {assumed:.3f}",
+            "the real grains extrapolated" + (", rolling resistance" if mu_r else ""),
+            reference * factor, factor,
+            note=f"coarse-graining line through R {one['radius']:g} mm, L "
+                 f"{one['length']:g} mm, {' / '.join(f'{d:g}' for d in one['diameters'])} "
+                 f"mm grains x {one['seeds']} seeds ({coarse['mu_K_effective']['mean']:.3f} "
+                 f"with {coarse['diameter']:g} mm grains); exp(2 (mu K_DEM - mu K) L / R) at "
+                 f"L / R = {case.column.length / case.column.radius:g}, 95 % "
+                 f"{bounds[0]:.3g}-{bounds[1]:.3g}"))
+    return rows
 
 
 def _wall_stress_rise(data: dict[str, Any]) -> float | None:
