@@ -199,3 +199,21 @@ def test_grains_of_the_case_friction_angle_lean_less_on_the_wall():
             jaky = (1 - m.sin(m.radians(37.0))) / (1 - m.sin(m.radians(21.5)))
             ratio = b["K_before"]["mean"] / a["K_before"]["mean"]
             assert ratio == pytest.approx(jaky, abs=0.15)  # 0.67-0.68 measured, 0.63 by Jaky
+
+
+def test_the_table_for_people_shows_each_diameter_and_the_real_grains(capsys):
+    """What `dem coarse-grain` prints without --json, from a stored study (whose numbers
+    not measured, such as K of a column too short for an interior slice, read as null)."""
+    from granucol.cli.common import Outputs
+    from granucol.cli.dem_coarse import _render
+    from granucol.studies.coarse_graining import stored_study
+
+    study = stored_study("rolling")
+    _render(study, Outputs(None))
+    out = capsys.readouterr().out
+    assert "rolling resistance 0.55" in out
+    for row in study["per_diameter"]:
+        assert f"{row['diameter']:7.3g}" in out
+    assert "at d = 1.85 mm" in out and "the real grains: " in out
+    line = study["extrapolation"]["mu_K_effective"]
+    assert f"mu_K_effective: {line['value']:.4g}" in out

@@ -109,23 +109,36 @@ def coarse_grain_command(
     emit(payload, as_json, lambda: _render(payload, outputs))
 
 
+def _f(value, spec: str) -> str:
+    """A number for the table (NaN, or None from a stored JSON: "-", right-aligned)."""
+    width = "".join(ch for ch in spec.split(".")[0] if ch.isdigit())
+    if value is None or value != value:
+        return "-".rjust(int(width or 0))
+    return format(value, spec)
+
+
 def _render(d: dict, outputs: Outputs) -> None:
     con = console()
+    mu_r = d.get("rolling_friction") or 0.0
+    grains = f", rolling resistance {mu_r:g}" if mu_r else ""
     con.print(f"DEM coarse graining of '{d['case']}': R = {d['radius']:g} mm, L = "
               f"{d['length']:g} mm, pushed {d['direction']}, {d['seeds']} packing(s) per "
-              f"diameter, inertial number {d['inertial_number']:g}")
+              f"diameter, inertial number {d['inertial_number']:g}{grains}")
     con.print(f"{'d [mm]':>7} {'grains':>7} {'mu K eff':>9} {'F_mob [N]':>10} "
               f"{'rise':>6} {'K':>6} {'s':>7}")
     for row in d["per_diameter"]:
-        con.print(f"{row['diameter']:7.3g} {row['particles']:7.0f} "
-                  f"{row['mu_K_effective']['mean']:9.4f} {row['force']['mean']:10.4g} "
-                  f"{row['wall_radial_stress_rise']['mean']:6.3f} {row['K_before']['mean']:6.3f} "
-                  f"{row['seconds']:7.0f}")
+        con.print(f"{row['diameter']:7.3g} {_f(row['particles'], '7.0f')} "
+                  f"{_f(row['mu_K_effective']['mean'], '9.4f')} "
+                  f"{_f(row['force']['mean'], '10.4g')} "
+                  f"{_f(row['wall_radial_stress_rise']['mean'], '6.3f')} "
+                  f"{_f(row['K_before']['mean'], '6.3f')} {_f(row['seconds'], '7.0f')}")
     con.print(f"at d = {d['real_diameter']:g} mm (line in d, 95 % interval):")
     for key, line in d["extrapolation"].items():
         lo, hi = line["ci95"]
-        con.print(f"  {key}: {line['value']:.4g} [{lo:.4g}, {hi:.4g}], slope {line['slope']:.3g}"
-                  f" per mm [{line['slope_ci95'][0]:.3g}, {line['slope_ci95'][1]:.3g}]")
+        s_lo, s_hi = line["slope_ci95"]
+        con.print(f"  {key}: {_f(line['value'], '.4g')} [{_f(lo, '.4g')}, {_f(hi, '.4g')}], "
+                  f"slope {_f(line['slope'], '.3g')} per mm [{_f(s_lo, '.3g')}, "
+                  f"{_f(s_hi, '.3g')}]")
     real = d["real_grains"]
     con.print(f"the real grains: {real['grains']:,} grains, {real['core_hours']:.3g} "
               f"core-hours ({real['core_hours'] / 64:.3g} h on 64 ranks at perfect scaling)")
