@@ -217,3 +217,20 @@ def test_the_table_for_people_shows_each_diameter_and_the_real_grains(capsys):
     assert "at d = 1.85 mm" in out and "the real grains: " in out
     line = study["extrapolation"]["mu_K_effective"]
     assert f"mu_K_effective: {line['value']:.4g}" in out
+
+
+def test_dry_run_prices_the_case_column_even_beyond_the_grain_limit(cli_json, cli_refused):
+    """--dry-run: each diameter's grains and core-hours (an upper bound) and the study's, for
+    the case's own 150 mm column too, whose 3 mm grains dem.grain_limit would refuse."""
+    payload = cli_json("dem", "coarse-grain", "--dry-run", "--seeds", "3", "--workers", "2")
+    rows = {r["diameter"]: r for r in payload["per_diameter"]}
+    assert sorted(rows) == [3.0, 4.5, 6.0]
+    assert rows[3.0]["grains"] > 20_000  # beyond the default dem.grain_limit: still priced
+    # the grain count scales as d^-3 (the same column)
+    assert rows[3.0]["grains"] / rows[6.0]["grains"] == pytest.approx(8.0, rel=0.1)
+    for r in rows.values():
+        assert r["core_hours"] == pytest.approx(3 * r["core_hours_per_sample"])
+    assert payload["core_hours"] == pytest.approx(sum(r["core_hours"] for r in rows.values()))
+    assert payload["wall_hours"] == pytest.approx(payload["core_hours"] / 2)
+    assert payload["samples"] == 9
+    assert "--seeds" in cli_refused("dem", "coarse-grain", "--dry-run", "--seeds", "0")

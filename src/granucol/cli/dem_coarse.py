@@ -62,6 +62,10 @@ def coarse_grain_command(
     fresh: Annotated[
         bool, typer.Option("--fresh", help="Recompute the samples stored in OUT.")
     ] = False,
+    dry_run: Annotated[
+        bool, typer.Option("--dry-run", help="Print the grains and core-hours of each "
+                           "diameter and of the study (an upper bound); run nothing.")
+    ] = False,
 ) -> None:
     """Coarse-graining study: the case's R and L pushed at each grain diameter on several
     packings; per diameter the seed scatter, per quantity the line in d and its value at
@@ -72,10 +76,17 @@ def coarse_grain_command(
 
     c = resolve_case(case, set_)
     values = _diameters(diameters)
-    with option_names({"diameters": "--diameters", "seeds": "--seeds"}):
-        study_samples(c, values, seeds)  # every diameter checked (fits, grain limit) first
     if workers is not None and not 1 <= workers <= 1024:
         raise InputError(f"must lie in [1, 1024], got {workers}", field="--workers")
+    names = {"diameters": "--diameters", "seeds": "--seeds"}
+    if dry_run:  # prices what dem.grain_limit would refuse, as the other --dry-run do
+        from granucol.studies.coarse_graining import study_cost
+
+        with option_names(names):
+            cost = study_cost(c, values, seeds, workers)
+        return emit(cost, as_json, lambda: _render_cost(cost))
+    with option_names(names):
+        study_samples(c, values, seeds)  # every diameter checked (fits, grain limit) first
     load_lammps()  # exit 2 with the install line before --out is touched
     outputs = Outputs(out)
     store = None
@@ -145,6 +156,17 @@ def _render(d: dict, outputs: Outputs) -> None:
     for f in d["failed"]:
         con.print(f"  failed: d = {f['diameter']:g} mm, seed {f['seed']}: {f['error']}")
     print_written(outputs)
+
+
+def _render_cost(d: dict) -> None:
+    con = console()
+    for row in d["per_diameter"]:
+        con.print(f"d = {row['diameter']:g} mm: {row['grains']:,} grains, "
+                  f"{row['core_hours_per_sample']:.3g} core-hours a packing, "
+                  f"{row['core_hours']:.3g} for {d['seeds']}")
+    con.print(f"the study: {d['samples']} samples, {d['core_hours']:.3g} core-hours, "
+              f"{d['wall_hours']:.3g} h on {d['workers']} processes (at most: the push "
+              "at its full travel)")
 
 
 def register(app: typer.Typer) -> None:

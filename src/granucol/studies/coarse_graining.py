@@ -71,10 +71,10 @@ def study_samples(case, diameters: Sequence[float], seeds: int):
     return [Sample(i, {"dem.diameter": d, "dem.seed": s}, 0) for i, (d, s) in enumerate(pairs)]
 
 
-def check_diameters(case, diameters: Sequence[float]) -> None:
-    """At least two distinct diameters, each one that fits the tube (grains of at most R /
-    2: the DEM refuses wider ones) and within dem.grain_limit; refused before any work."""
-    from granucol.dem.limits import check_run
+def check_diameters(case, diameters: Sequence[float], limits: bool = True) -> None:
+    """At least two distinct diameters, each one whose grains fit the tube and (``limits``)
+    within dem.grain_limit and the memory; refused before any work."""
+    from granucol.dem.limits import check_run, check_width
 
     values = [float(d) for d in diameters]
     if len(set(values)) < 2:
@@ -83,8 +83,11 @@ def check_diameters(case, diameters: Sequence[float]) -> None:
     if any(not (d > 0 and math.isfinite(d)) for d in values):
         raise InputError(f"must be > 0, got {values}", field="diameters")
     for d in values:
-        check_run(case.with_overrides({"dem.diameter": d}), "mobilize",
-                  f"dem coarse-grain at d = {d:g} mm")
+        one = case.with_overrides({"dem.diameter": d})
+        if limits:
+            check_run(one, "mobilize", f"dem coarse-grain at d = {d:g} mm")
+        else:
+            check_width(one)
 
 
 def extrapolate(diameters: Sequence[float], values: Sequence[float], target: float) -> dict:
@@ -166,6 +169,33 @@ def summarize(case, rows: Sequence[dict]) -> dict:
     return {"per_diameter": per_diameter(rows), "extrapolation": lines,
             "real_grains": {"diameter": target, "grains": real["grains"],
                             "steps": real["steps"], "core_hours": real["core_hours"]}}
+
+
+def study_cost(case, diameters: Sequence[float], seeds: int,
+               workers: int | None = None) -> dict:
+    """What the study would cost, run nothing (:func:`granucol.dem.limits.cost` of each
+    diameter's column: the grains, the steps and the core-hours of a sample, an upper bound
+    for the push; times ``seeds``), and the wall hours on ``workers`` processes (default: the
+    cores) when the samples spread evenly."""
+    from granucol.dem.limits import cost
+    from granucol.studies.executors import default_workers
+
+    check_diameters(case, diameters, limits=False)  # a dry run prices what the limit refuses
+    if not 1 <= seeds <= 100:
+        raise InputError(f"must lie in [1, 100], got {seeds}", field="seeds")
+    rows = []
+    for d in sorted({float(x) for x in diameters}, reverse=True):
+        one = cost(case.with_overrides({"dem.diameter": d}), "mobilize")
+        rows.append({"diameter": d, "grains": one["grains"], "steps": one["steps"],
+                     "core_hours_per_sample": one["core_hours"],
+                     "core_hours": one["core_hours"] * seeds})
+    total = float(sum(r["core_hours"] for r in rows))
+    n = workers or default_workers()
+    return {"dry_run": True, "samples": len(rows) * seeds, "seeds": seeds,
+            "per_diameter": rows, "core_hours": total, "workers": n,
+            "wall_hours": total / n,
+            "units": {"diameter": "mm", "core_hours": "h of one core at the measured rates "
+                      "(the push at its full travel: an upper bound)"}}
 
 
 def coarse_graining(
