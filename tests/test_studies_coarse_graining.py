@@ -102,6 +102,10 @@ def test_bad_input_exits_2_naming_the_option(cli_refused):
     assert "--seeds" in cli_refused("dem", "coarse-grain", *sets, "--seeds", "0")
     assert "dem.max_particles" in cli_refused("dem", "coarse-grain", *sets,
                                           "--set", "dem.max_particles=500")
+    assert "--executor" in cli_refused("dem", "coarse-grain", *sets, "--executor", "bogus")
+    assert "--workers" in cli_refused("dem", "coarse-grain", *sets, "--workers", "0")
+    # the seeds are named first, even where a diameter would exceed dem.grain_limit
+    assert "--seeds" in cli_refused("dem", "coarse-grain", "--seeds", "0")
 
 
 @pytest.mark.usefixtures("lammps")

@@ -78,6 +78,11 @@ def coarse_grain_command(
     values = _diameters(diameters)
     if workers is not None and not 1 <= workers <= 1024:
         raise InputError(f"must lie in [1, 1024], got {workers}", field="--workers")
+    from granucol.studies.running import EXECUTORS
+
+    if executor not in EXECUTORS:
+        raise InputError(f"must be one of {', '.join(EXECUTORS)}, got {executor!r}",
+                         field="--executor")
     names = {"diameters": "--diameters", "seeds": "--seeds"}
     if dry_run:  # prices what dem.grain_limit would refuse, as the other --dry-run do
         from granucol.studies.coarse_graining import study_cost

@@ -64,11 +64,16 @@ def study_samples(case, diameters: Sequence[float], seeds: int):
     for one of them at the end."""
     from granucol.studies.samples import Sample
 
+    check_seeds(seeds)
     check_diameters(case, diameters)
-    if not 1 <= seeds <= 100:
-        raise InputError(f"must lie in [1, 100], got {seeds}", field="seeds")
     pairs = [(float(d), case.dem.seed + k) for d in sorted(diameters) for k in range(seeds)]
     return [Sample(i, {"dem.diameter": d, "dem.seed": s}, 0) for i, (d, s) in enumerate(pairs)]
+
+
+def check_seeds(seeds: int) -> int:
+    if not 1 <= seeds <= 100:
+        raise InputError(f"must lie in [1, 100], got {seeds}", field="seeds")
+    return seeds
 
 
 def check_diameters(case, diameters: Sequence[float], limits: bool = True) -> None:
@@ -180,9 +185,8 @@ def study_cost(case, diameters: Sequence[float], seeds: int,
     from granucol.dem.limits import cost
     from granucol.studies.executors import default_workers
 
+    check_seeds(seeds)
     check_diameters(case, diameters, limits=False)  # a dry run prices what the limit refuses
-    if not 1 <= seeds <= 100:
-        raise InputError(f"must lie in [1, 100], got {seeds}", field="seeds")
     rows = []
     for d in sorted({float(x) for x in diameters}, reverse=True):
         one = cost(case.with_overrides({"dem.diameter": d}), "mobilize")
