@@ -191,6 +191,15 @@ class Outputs:
             writer(path)
         self.written.append(path)
 
+    def held(self):
+        """Hold the folder for the run (a second run into it exits 2 naming this one);
+        nothing without --out."""
+        import contextlib
+
+        from granucol.io import hold_folder
+
+        return hold_folder(self.folder) if self.folder is not None else contextlib.nullcontext()
+
 
 def print_written(outputs: Outputs) -> None:
     """Tell people which files ``--out`` received."""

@@ -95,10 +95,10 @@ def _engine(case, ranks: int | None):
 
 
 def _seeds(case, seeds: int | None) -> int:
-    n = case.dem.seeds if seeds is None else seeds
-    if not 1 <= n <= 100:
-        raise InputError(f"must lie in [1, 100], got {n}", field="--seeds")
-    return n
+    from granucol.studies.coarse_graining import check_seeds
+
+    with option_names({"seeds": "--seeds"}):
+        return check_seeds(case.dem.seeds if seeds is None else seeds)
 
 
 def _scatter(case, n: int, first: dict, run_one, summary, keys, store) -> dict:
@@ -125,12 +125,9 @@ def _holding(outputs: Outputs):
     stored stages' errors name ``--resume``."""
     import contextlib
 
-    from granucol.io import hold_folder
-
     stack = contextlib.ExitStack()
     stack.enter_context(option_names({"resume": "--resume", "ranks": "--ranks"}))
-    if outputs.folder is not None:
-        stack.enter_context(hold_folder(outputs.folder))
+    stack.enter_context(outputs.held())
     return stack
 
 

@@ -23,6 +23,7 @@ from granucol.cli.common import (
     resolve_case,
     study_progress,
 )
+from granucol.cli.study import WorkersOption
 from granucol.errors import InputError
 
 #: the store of finished samples inside --out (a rerun computes only what is missing)
@@ -56,9 +57,7 @@ def coarse_grain_command(
         str, typer.Option("--executor", help="auto | inline | processes | dask (the "
                           "studies' executors: samples side by side on the cores).")
     ] = "auto",
-    workers: Annotated[
-        int | None, typer.Option("--workers", help="Computing processes (default: cores).")
-    ] = None,
+    workers: WorkersOption = None,
     fresh: Annotated[
         bool, typer.Option("--fresh", help="Recompute the samples stored in OUT.")
     ] = False,
@@ -101,13 +100,9 @@ def coarse_grain_command(
             import shutil
 
             shutil.rmtree(store)
-    import contextlib
+    from granucol.io import save_figure, write_csv
 
-    from granucol.io import hold_folder, save_figure, write_csv
-
-    with contextlib.ExitStack() as stack:
-        if outputs.folder is not None:  # a second run into OUT exits 2 naming this one
-            stack.enter_context(hold_folder(outputs.folder))
+    with outputs.held():  # a second run into OUT exits 2 naming this one
         with progress(disable=as_json, forks=True) as bar:
             task = bar.add_task("DEM coarse graining", total=len(values) * seeds)
             payload = coarse_graining(c, values, seeds, store=store, executor=executor,

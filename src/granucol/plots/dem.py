@@ -119,8 +119,9 @@ def coarse_graining(study: dict):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     np.ravel(axes)[0].legend(fontsize=7)
-    mu_r = study.get("rolling_friction") or study.get("overrides", {}).get(
-        "dem.rolling_friction", 0.0)
+    from granucol.studies.coarse_graining import rolling_friction
+
+    mu_r = rolling_friction(study)
     grains = f"rolling resistance {mu_r:g}" if mu_r else "smooth spheres"
     fig.suptitle(f"Coarse graining ({grains}): R = {study['radius']:g} mm, L = "
                  f"{study['length']:g} mm, {study['seeds']} packings per diameter", fontsize=9)

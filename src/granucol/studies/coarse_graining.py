@@ -112,20 +112,26 @@ def extrapolate(diameters: Sequence[float], values: Sequence[float], target: flo
              "slope_ci95": [nan, nan], "residual_std": nan, "samples": n, "target": target}
     if n < 3 or len(np.unique(d)) < 2:
         return {**empty, "note": "fewer than three samples or one diameter: no line"}
-    mean_d = d.mean()
-    sxx = float(((d - mean_d) ** 2).sum())
-    slope = float(((d - mean_d) * (v - v.mean())).sum() / sxx)
-    intercept = float(v.mean() - slope * mean_d)
-    residual = v - (intercept + slope * d)
-    s = float(math.sqrt((residual**2).sum() / (n - 2)))
+    fit = stats.linregress(d, v)
+    slope, intercept, se_slope = float(fit.slope), float(fit.intercept), float(fit.stderr)
+    sxx = float(((d - d.mean()) ** 2).sum())
+    s = se_slope * math.sqrt(sxx)  # the residual standard deviation, n - 2 degrees of freedom
     t = float(stats.t.ppf(0.975, n - 2))
     value = intercept + slope * target
-    se = s * math.sqrt(1.0 / n + (target - mean_d) ** 2 / sxx)
-    se_slope = s / math.sqrt(sxx)
+    se = s * math.sqrt(1.0 / n + (target - d.mean()) ** 2 / sxx)
     return {"value": value, "standard_error": se, "ci95": [value - t * se, value + t * se],
             "slope": slope, "slope_ci95": [slope - t * se_slope, slope + t * se_slope],
             "residual_std": s, "samples": n, "target": target,
             "note": "least-squares line in d through every packing"}
+
+
+def rolling_friction(study: dict) -> float:
+    """The rolling resistance a study's grains had (its JSON's ``rolling_friction``, or its
+    overrides' for a study stored before that key; 0: smooth spheres)."""
+    value = study.get("rolling_friction")
+    if value is None:
+        value = study.get("overrides", {}).get("dem.rolling_friction", 0.0)
+    return float(value)
 
 
 def per_diameter(rows: Sequence[dict]) -> list[dict]:

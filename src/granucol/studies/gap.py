@@ -230,7 +230,7 @@ def coarse_graining_rows(case, reference: float, assumed: float, slope: float,
     d (:mod:`granucol.studies.coarse_graining`; ``study``, else every stored one) read at
     ``dem.real_diameter``, and the factor exp(2 (mu K - mu K_case) L / R) it gives a column
     of the case's L / R."""
-    from granucol.studies.coarse_graining import STORED, stored_study
+    from granucol.studies.coarse_graining import STORED, rolling_friction, stored_study
 
     studies = [study] if study is not None else [stored_study(name) for name in STORED]
     rows = []
@@ -240,7 +240,7 @@ def coarse_graining_rows(case, reference: float, assumed: float, slope: float,
         mu_k, (low, high) = line["value"], line["ci95"]
         factor = math.exp(slope * (mu_k - assumed))
         bounds = [math.exp(slope * (m - assumed)) for m in (low, high)]
-        mu_r = one.get("overrides", {}).get("dem.rolling_friction", 0.0)
+        mu_r = rolling_friction(one)
         grains = f"rolling resistance {mu_r:g}" if mu_r else "smooth spheres"
         rows.append(GapRow(
             "DEM", f"DEM push at the real grains ({one['real_diameter']:g} mm), {grains}",

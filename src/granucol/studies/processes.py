@@ -85,17 +85,15 @@ def run_processes(todo: Sequence[int], evaluate: Evaluate, record: Record,
         return run_inline(todo, evaluate, record, few)
     if long_samples:
         rest = collections.deque(todo)
-        left = len(rest)
-        here = _share(rest, evaluate, record, min(n - 1, left))
-        return Ran("processes", f"the method's samples are long: shared out at once; {here} "
-                                f"computed here, {left - here} on the workers")
-    first_s, timed = time_first(todo, evaluate, record)
-    rest = collections.deque(todo[timed:])
-    parallel, reason = decide(first_s, len(rest), n, STARTUP_S,
-                              "forking the workers takes",
-                              ("forked process", "forked processes"))
-    if not parallel:
-        return run_inline(list(rest), evaluate, record, reason)
+        reason = "the method's samples are long: shared out at once"
+    else:
+        first_s, timed = time_first(todo, evaluate, record)
+        rest = collections.deque(todo[timed:])
+        parallel, reason = decide(first_s, len(rest), n, STARTUP_S,
+                                  "forking the workers takes",
+                                  ("forked process", "forked processes"))
+        if not parallel:
+            return run_inline(list(rest), evaluate, record, reason)
     left = len(rest)
     here = _share(rest, evaluate, record, min(n - 1, left))
     return Ran("processes", f"{reason}; {here} computed here, {left - here} on the workers")

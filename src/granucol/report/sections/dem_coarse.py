@@ -27,7 +27,9 @@ def _interval(s: dict) -> str:
 
 
 def _grains(study: dict) -> str:
-    mu_r = study.get("overrides", {}).get("dem.rolling_friction", 0.0)
+    from granucol.studies.coarse_graining import rolling_friction
+
+    mu_r = rolling_friction(study)
     if not mu_r:
         return "smooth spheres"
     return f"rolling resistance mu_r = {mu_r:g} (the case's friction angle)"
